@@ -1,0 +1,212 @@
+#include "laprob/common/vlri.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace laprob::vlri {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kHalfPi = kPi / 2.0;
+
+/// Rotation about x by sign * pi/2, with exact entries (no cos(pi/2) = 6e-17 residue).
+Eigen::Matrix3d rot_x_half_pi(int sign) {
+  Eigen::Matrix3d r;
+  const double s = sign > 0 ? 1.0 : -1.0;
+  r << 1.0, 0.0, 0.0,  //
+      0.0, 0.0, -s,    //
+      0.0, s, 0.0;
+  return r;
+}
+
+/// Rotation about z from its cosine and sine.
+Eigen::Matrix3d rot_z(double c, double s) {
+  Eigen::Matrix3d r;
+  r << c, -s, 0.0,  //
+      s, c, 0.0,    //
+      0.0, 0.0, 1.0;
+  return r;
+}
+
+/// Modified DH link transform with a_{i-1} = 0 and alpha_{i-1} = sign * pi/2 (or 0 for sign 0):
+/// RotX(alpha_{i-1}) * RotZ(theta_i) * TransZ(d_i).
+Eigen::Isometry3d link(int alpha_sign, double cos_theta, double sin_theta, double d_m) {
+  const Eigen::Matrix3d rx = alpha_sign == 0 ? Eigen::Matrix3d::Identity() : rot_x_half_pi(alpha_sign);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = rx * rot_z(cos_theta, sin_theta);
+  t.translation() = rx.col(2) * d_m;
+  return t;
+}
+
+bool finite(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }
+
+}  // namespace
+
+Vector6 to_vector(const Joints& q) {
+  Vector6 v;
+  v << q.phi_rad, q.psi_rad, q.rho_m, q.gamma_rad, q.alpha_rad, q.beta_rad;
+  return v;
+}
+
+Joints from_vector(const Vector6& v) { return Joints{v[0], v[1], v[2], v[3], v[4], v[5]}; }
+
+const char* to_string(Status s) {
+  switch (s) {
+    case Status::kOk: return "ok";
+    case Status::kNonFinite: return "target not finite";
+    case Status::kNotARotation: return "target rotation not orthonormal";
+    case Status::kRhoNearZero: return "too close to rho = 0 (singular)";
+    case Status::kPsiNearSingular: return "psi near +-90 deg (singular)";
+    case Status::kAlphaNearSingular: return "alpha near +-90 deg (singular)";
+    case Status::kPhiOutOfRange: return "phi outside range";
+    case Status::kPsiOutOfRange: return "psi outside range";
+    case Status::kRhoOutOfRange: return "rho outside range";
+    case Status::kGammaOutOfRange: return "gamma outside range";
+    case Status::kAlphaOutOfRange: return "alpha outside range";
+    case Status::kBetaOutOfRange: return "beta outside range";
+  }
+  return "unknown";
+}
+
+SingularityMargins singularity_margins(const Joints& q) {
+  return SingularityMargins{q.rho_m, std::cos(q.psi_rad), std::cos(q.alpha_rad)};
+}
+
+Status check_singularity(const Config& cfg, const Joints& q) {
+  if (q.rho_m < cfg.singularity.rho_min_m) return Status::kRhoNearZero;
+  if (std::abs(q.psi_rad) > kHalfPi - cfg.singularity.psi_margin_rad) return Status::kPsiNearSingular;
+  if (std::abs(q.alpha_rad) > kHalfPi - cfg.singularity.alpha_margin_rad) return Status::kAlphaNearSingular;
+  return Status::kOk;
+}
+
+Status check_limits(const Config& cfg, const Joints& q) {
+  const Limits& l = cfg.limits;
+  if (std::abs(q.phi_rad) > l.phi_max_rad) return Status::kPhiOutOfRange;
+  if (std::abs(q.psi_rad) > l.psi_max_rad) return Status::kPsiOutOfRange;
+  if (q.rho_m < l.rho_min_m || q.rho_m > l.rho_max_m) return Status::kRhoOutOfRange;
+  if (std::abs(q.gamma_rad) > l.gamma_max_rad) return Status::kGammaOutOfRange;
+  if (std::abs(q.alpha_rad) > l.alpha_max_rad) return Status::kAlphaOutOfRange;
+  if (std::abs(q.beta_rad) > l.beta_max_rad) return Status::kBetaOutOfRange;
+  return Status::kOk;
+}
+
+Eigen::Isometry3d frame_pose(const Joints& q, int i) {
+  // theta_1 = -pi/2 + phi: cos = sin(phi), sin = -cos(phi); likewise for psi.
+  // theta_5 = pi/2 + alpha: cos = -sin(alpha), sin = cos(alpha); likewise for beta.
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  if (i >= 1) t = t * link(-1, std::sin(q.phi_rad), -std::cos(q.phi_rad), 0.0);
+  if (i >= 2) t = t * link(-1, std::sin(q.psi_rad), -std::cos(q.psi_rad), 0.0);
+  if (i >= 3) t = t * link(-1, 1.0, 0.0, 0.0);
+  if (i >= 4) t = t * link(0, std::cos(q.gamma_rad), std::sin(q.gamma_rad), q.rho_m);
+  if (i >= 5) t = t * link(+1, -std::sin(q.alpha_rad), std::cos(q.alpha_rad), 0.0);
+  if (i >= 6) t = t * link(+1, -std::sin(q.beta_rad), std::cos(q.beta_rad), 0.0);
+  return t;
+}
+
+Eigen::Matrix3d rotation_0_3(double phi_rad, double psi_rad) {
+  const Eigen::Matrix3d rxm = rot_x_half_pi(-1);
+  return rxm * rot_z(std::sin(phi_rad), -std::cos(phi_rad)) * rxm *
+         rot_z(std::sin(psi_rad), -std::cos(psi_rad)) * rxm;
+}
+
+Eigen::Vector3d wrist_centre(const Joints& q) {
+  const double cpsi = std::cos(q.psi_rad);
+  return q.rho_m * Eigen::Vector3d(std::sin(q.phi_rad) * cpsi, -std::sin(q.psi_rad), std::cos(q.phi_rad) * cpsi);
+}
+
+Eigen::Isometry3d forward_kinematics(const Config& cfg, const Joints& q) {
+  Eigen::Isometry3d t = frame_pose(q, 6);
+  // eqs. (3)-(5): P_G = o6 - d Y6, R_G = 0_6R.
+  t.translation() -= cfg.tool_length_m * t.linear().col(1);
+  return t;
+}
+
+Eigen::Isometry3d end_effector_pose(const Config& cfg, const Joints& q) {
+  Eigen::Isometry3d t = frame_pose(q, 4);
+  const Eigen::Vector3d u = t.linear().col(2);  // shaft direction = z4 = rho_vec / |rho_vec|
+  t.translation() = -(cfg.shaft_length_m - q.rho_m) * u;
+  return t;
+}
+
+Status inverse_kinematics(const Config& cfg, const Eigen::Isometry3d& T_trocar_tip,
+                          const std::optional<Joints>& previous, Joints& out) {
+  if (!finite(T_trocar_tip)) return Status::kNonFinite;
+  const Eigen::Matrix3d R_G = T_trocar_tip.linear();
+  if (!(R_G.transpose() * R_G - Eigen::Matrix3d::Identity()).isZero(1e-6) || R_G.determinant() < 0.0) {
+    return Status::kNotARotation;
+  }
+  // eqs. (3)-(5): rho_vec = P_G + d Y6.
+  const Eigen::Vector3d rho_vec = T_trocar_tip.translation() + cfg.tool_length_m * R_G.col(1);
+  Joints q;
+  q.rho_m = rho_vec.norm();
+  if (q.rho_m < cfg.singularity.rho_min_m) return Status::kRhoNearZero;
+  // eq. (6), and eq. (8) written with the components of rho_vec in {0} (design.md sect. 2).
+  q.phi_rad = std::atan2(rho_vec.x(), rho_vec.z());
+  q.psi_rad = std::atan2(-rho_vec.y(), std::hypot(rho_vec.x(), rho_vec.z()));
+  // eqs. (9)-(13): 3_6R = (0_3R)^T R_G.
+  const Eigen::Matrix3d r = rotation_0_3(q.phi_rad, q.psi_rad).transpose() * R_G;
+  q.alpha_rad = std::asin(std::clamp(r(2, 2), -1.0, 1.0));
+  q.beta_rad = std::atan2(-r(2, 0), -r(2, 1));
+  q.gamma_rad = std::atan2(r(1, 2), r(0, 2));
+  if (const Status s = check_singularity(cfg, q); s != Status::kOk) return s;
+
+  // Roll continuity: of gamma + 2 k pi within range, take the one nearest the previous roll.
+  if (previous) {
+    double best = q.gamma_rad;
+    double best_distance = std::abs(q.gamma_rad - previous->gamma_rad);
+    for (int k = -2; k <= 2; ++k) {
+      const double g = q.gamma_rad + 2.0 * kPi * k;
+      const double distance = std::abs(g - previous->gamma_rad);
+      if (std::abs(g) <= cfg.limits.gamma_max_rad && distance < best_distance) {
+        best = g;
+        best_distance = distance;
+      }
+    }
+    q.gamma_rad = best;
+  } else if (std::abs(q.gamma_rad) > cfg.limits.gamma_max_rad) {
+    // Without history, a wider roll range may still hold an equivalent angle.
+    for (int k = -2; k <= 2; ++k) {
+      const double g = q.gamma_rad + 2.0 * kPi * k;
+      if (std::abs(g) <= cfg.limits.gamma_max_rad) {
+        q.gamma_rad = g;
+        break;
+      }
+    }
+  }
+  if (const Status s = check_limits(cfg, q); s != Status::kOk) return s;
+  out = q;
+  return Status::kOk;
+}
+
+Jacobian jacobian_wrist_centre(const Joints& q) {
+  const double rho = q.rho_m;
+  const double cf = std::cos(q.phi_rad), sf = std::sin(q.phi_rad);
+  const double cp = std::cos(q.psi_rad), sp = std::sin(q.psi_rad);
+  const double cg = std::cos(q.gamma_rad), sg = std::sin(q.gamma_rad);
+  const double ca = std::cos(q.alpha_rad), sa = std::sin(q.alpha_rad);
+  Jacobian j;
+  // eq. (18), with -rho c_psi c_phi^2 - rho c_psi s_phi^2 simplified to -rho c_psi.
+  j << rho * cf * cp, -rho * sf * sp, cp * sf, 0, 0, 0,  //
+      0, -rho * cp, -sp, 0, 0, 0,                         //
+      -rho * cp * sf, -rho * cf * sp, cf * cp, 0, 0, 0,   //
+      0, cf, 0, cp * sf, cf * cg + sf * sp * sg, cg * ca * sf * sp - cf * ca * sg + cp * sf * sa,  //
+      1, 0, 0, -sp, cp * sg, cp * cg * ca - sp * sa,                                              //
+      0, -sf, 0, cf * cp, cf * sp * sg - cg * sf, ca * sf * sg + cf * (cg * ca * sp + cp * sa);
+  return j;
+}
+
+Jacobian jacobian_tip(const Config& cfg, const Joints& q) {
+  Jacobian j = jacobian_wrist_centre(q);
+  // v_tip = v_wc + w x r, r = tip - wrist centre = -d Y6.
+  const Eigen::Vector3d r = -cfg.tool_length_m * frame_pose(q, 6).linear().col(1);
+  Eigen::Matrix3d r_cross;
+  r_cross << 0, -r.z(), r.y(), r.z(), 0, -r.x(), -r.y(), r.x(), 0;
+  j.topRows<3>() -= r_cross * j.bottomRows<3>();
+  return j;
+}
+
+double jacobian_determinant(const Joints& q) {
+  return -q.rho_m * q.rho_m * std::cos(q.psi_rad) * std::cos(q.alpha_rad);
+}
+
+}  // namespace laprob::vlri

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every Debian package laprob needs to build, test and run.
+# This is the only place the list lives. Idempotent; run as root on Debian 12:
+#   sudo scripts/install-deps.sh
+set -euo pipefail
+
+packages=(
+  # build
+  build-essential cmake ninja-build pkg-config git
+  # base libraries
+  libeigen3-dev libfmt-dev libgtest-dev libgmock-dev libbenchmark-dev
+  # benchmark peer only (Orocos KDL, for laprob_bench_kinematics)
+  liborocos-kdl-dev
+  # tooling used by tests and cost figures
+  valgrind python3
+  # Cortex-M4F firmware port and its QEMU self-test
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+)
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps: run as root (sudo $0)" >&2
+  exit 1
+fi
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages already installed"
+  exit 0
+fi
+
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

@@ -1,0 +1,8 @@
+foreach(t vlri iiwa7 rcm_chain)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.cpp)
+    laprob_add_gtest(test_${t} SOURCES test_${t}.cpp LIBS laprob_common LABELS kinematics)
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrist_kinematics.cpp)
+  laprob_add_gtest(test_wrist_kinematics SOURCES test_wrist_kinematics.cpp LIBS laprob_wrist_model LABELS "kinematics;firmware")
+endif()
