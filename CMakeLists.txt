@@ -23,8 +23,9 @@ if(LAPROB_BUILD_TESTS)
   enable_testing()
 endif()
 
-# Source folders, each with its own CMakeLists.txt.
-foreach(dir protocol common firmware host hil)
+# Source folders, each with its own CMakeLists.txt. A developer may configure a subset.
+set(LAPROB_FOLDERS "protocol;common;firmware;host;hil" CACHE STRING "Source folders to configure")
+foreach(dir ${LAPROB_FOLDERS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

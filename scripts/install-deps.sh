@@ -15,12 +15,9 @@ packages=(
   valgrind python3
   # Cortex-M4F firmware port and its QEMU self-test
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+  # real SocketCAN for the HIL tests: this kernel has no CAN, so they boot user-mode Linux (vcan)
+  user-mode-linux kmod can-utils iproute2
 )
-
-if [ "$(id -u)" -ne 0 ]; then
-  echo "install-deps: run as root (sudo $0)" >&2
-  exit 1
-fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -35,7 +32,15 @@ if [ ${#missing[@]} -eq 0 ]; then
 fi
 
 echo "install-deps: installing ${missing[*]}"
+if [ "$(id -u)" -eq 0 ]; then
+  sudo=()
+elif command -v sudo >/dev/null 2>&1; then
+  sudo=(sudo)
+else
+  echo "install-deps: ${#missing[@]} packages missing and not root: run it as root" >&2
+  exit 1
+fi
 export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}"
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
 echo "install-deps: done"

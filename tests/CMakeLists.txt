@@ -10,7 +10,7 @@ function(laprob_add_gtest name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${A_LABELS}" DISCOVERY_TIMEOUT 120)
 endfunction()
 
-foreach(dir common protocol firmware host hil)
+foreach(dir ${LAPROB_FOLDERS})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

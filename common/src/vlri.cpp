@@ -114,11 +114,16 @@ Eigen::Vector3d wrist_centre(const Joints& q) {
   return q.rho_m * Eigen::Vector3d(std::sin(q.phi_rad) * cpsi, -std::sin(q.psi_rad), std::cos(q.phi_rad) * cpsi);
 }
 
-Eigen::Isometry3d forward_kinematics(const Config& cfg, const Joints& q) {
-  Eigen::Isometry3d t = frame_pose(q, 6);
+Eigen::Isometry3d tip_in_frame4(const Config& cfg, double alpha_rad, double beta_rad) {
+  Eigen::Isometry3d t = link(+1, -std::sin(alpha_rad), std::cos(alpha_rad), 0.0) *
+                        link(+1, -std::sin(beta_rad), std::cos(beta_rad), 0.0);
   // eqs. (3)-(5): P_G = o6 - d Y6, R_G = 0_6R.
   t.translation() -= cfg.tool_length_m * t.linear().col(1);
   return t;
+}
+
+Eigen::Isometry3d forward_kinematics(const Config& cfg, const Joints& q) {
+  return frame_pose(q, 4) * tip_in_frame4(cfg, q.alpha_rad, q.beta_rad);
 }
 
 Eigen::Isometry3d end_effector_pose(const Config& cfg, const Joints& q) {

@@ -6,3 +6,10 @@ endforeach()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_wrist_kinematics.cpp)
   laprob_add_gtest(test_wrist_kinematics SOURCES test_wrist_kinematics.cpp LIBS laprob_wrist_model LABELS "kinematics;firmware")
 endif()
+
+# The wrist model instantiated with float under the firmware's flags (no double promotion, no
+# exceptions, no RTTI): compiling this object is the check.
+add_library(wrist_float_instantiation OBJECT wrist_float_instantiation.cpp)
+target_link_libraries(wrist_float_instantiation PRIVATE laprob_wrist_model)
+target_compile_options(wrist_float_instantiation PRIVATE -fno-exceptions -fno-rtti)
+laprob_firmware_warnings(wrist_float_instantiation)

@@ -118,6 +118,9 @@ Eigen::Matrix3d rotation_0_3(double phi_rad, double psi_rad);
 /// Wrist centre (origin of {4}, {5} and {6}) in {0}.
 Eigen::Vector3d wrist_centre(const Joints& q);
 
+/// Tip pose (frame G) in frame {4}: the wrist's two revolutes and the tool offset, `4_6T * 6_GT`.
+Eigen::Isometry3d tip_in_frame4(const Config& cfg, double alpha_rad, double beta_rad);
+
 /// Tip pose (frame G) in the trocar frame: forward kinematics, eqs. (1)-(5).
 Eigen::Isometry3d forward_kinematics(const Config& cfg, const Joints& q);
 
