@@ -1,0 +1,154 @@
+// laprob_bench_kinematics: cost of the kinematics core on one set of random reachable tip targets,
+// beside Orocos KDL's joint-limited Newton-Raphson IK on the same iiwa chain and flange targets.
+//   laprob_bench_kinematics --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <kdl/chain.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainiksolverpos_nr_jl.hpp>
+#include <kdl/chainiksolvervel_pinv.hpp>
+#include <random>
+#include <vector>
+
+#include "laprob/common/rcm_chain.hpp"
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+/// One reachable tip target with what the chain answers for it (the flange target for the arm IK,
+/// the true arm joints for KDL's warm start).
+struct Case {
+  Eigen::Isometry3d tip_trocar;
+  Eigen::Isometry3d flange_base;
+  laprob::rcm::Solution solution;
+};
+
+const laprob::rcm::Config& config() {
+  static const laprob::rcm::Config cfg;
+  return cfg;
+}
+
+/// 1000 random tip targets in a surgical workspace, each checked reachable by the full chain.
+const std::vector<Case>& cases() {
+  static const std::vector<Case> all = [] {
+    std::vector<Case> out;
+    std::mt19937_64 rng(2026);
+    std::uniform_real_distribution<double> u(-1.0, 1.0), depth(0.05, 0.25);
+    while (out.size() < 1000) {
+      const laprob::vlri::Joints q{u(rng) * 40 * kDeg, u(rng) * 40 * kDeg, depth(rng), u(rng) * 170 * kDeg,
+                                   u(rng) * 80 * kDeg, u(rng) * 80 * kDeg};
+      Case c;
+      c.tip_trocar = laprob::vlri::forward_kinematics(config().instrument, q);
+      if (laprob::rcm::tip_to_joints(config(), c.tip_trocar, std::nullopt, {}, c.solution).ok()) {
+        c.flange_base = c.solution.T_base_flange;
+        out.push_back(c);
+      }
+    }
+    return out;
+  }();
+  return all;
+}
+
+void BM_VlriIk(benchmark::State& state) {
+  const auto& cs = cases();
+  std::size_t i = 0, failed = 0;
+  laprob::vlri::Joints q;
+  for (auto _ : state) {
+    const Case& c = cs[i++ % cs.size()];
+    failed += laprob::vlri::inverse_kinematics(config().instrument, c.tip_trocar, c.solution.instrument, q) !=
+              laprob::vlri::Status::kOk;
+    benchmark::DoNotOptimize(q);
+  }
+  if (failed) state.SkipWithError("virtual-instrument IK failed on a reachable target");
+}
+BENCHMARK(BM_VlriIk);
+
+void BM_IiwaIk(benchmark::State& state) {
+  const auto& cs = cases();
+  std::size_t i = 0, failed = 0;
+  for (auto _ : state) {
+    const Case& c = cs[i++ % cs.size()];
+    laprob::iiwa7::SolveOptions options;
+    options.gc = c.solution.arm.gc;
+    options.previous_joints_rad = c.solution.arm.q_rad;
+    const laprob::iiwa7::SolveResult s = laprob::iiwa7::solve(config().arm, c.flange_base, options);
+    failed += s.status != laprob::iiwa7::Status::kOk;
+    benchmark::DoNotOptimize(s);
+  }
+  if (failed) state.SkipWithError("iiwa IK failed on a reachable flange target");
+}
+BENCHMARK(BM_IiwaIk);
+
+void BM_TipToJoints(benchmark::State& state) {
+  const auto& cs = cases();
+  std::size_t i = 0, failed = 0;
+  laprob::rcm::Solution s;
+  for (auto _ : state) {
+    const Case& c = cs[i++ % cs.size()];
+    failed += !laprob::rcm::tip_to_joints(config(), c.tip_trocar, c.solution, {}, s).ok();
+    benchmark::DoNotOptimize(s);
+  }
+  state.counters["success_rate"] = 1.0 - static_cast<double>(failed) / static_cast<double>(state.iterations());
+  if (failed) state.SkipWithError("the chain failed on a reachable target");
+}
+BENCHMARK(BM_TipToJoints);
+
+/// The iiwa 7 R800 as a KDL chain, from the same DH (design.md sect. 3).
+struct KdlArm {
+  KDL::Chain chain;
+  KDL::JntArray q_min{7}, q_max{7};
+  KdlArm() {
+    const double alpha[7] = {-kDeg * 90, kDeg * 90, kDeg * 90, -kDeg * 90, -kDeg * 90, kDeg * 90, 0};
+    const double d[7] = {0.34, 0, 0.40, 0, 0.40, 0, 0.126};
+    for (int j = 0; j < 7; ++j) {
+      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::DH(0.0, alpha[j], d[j], 0.0)));
+      q_max(static_cast<unsigned>(j)) = config().arm.q_max_rad[j];
+      q_min(static_cast<unsigned>(j)) = config().arm.q_min_rad[j];
+    }
+  }
+};
+
+KDL::Frame to_kdl(const Eigen::Isometry3d& t) {
+  const Eigen::Matrix3d& r = t.linear();
+  return KDL::Frame(KDL::Rotation(r(0, 0), r(0, 1), r(0, 2), r(1, 0), r(1, 1), r(1, 2), r(2, 0), r(2, 1), r(2, 2)),
+                    KDL::Vector(t.translation().x(), t.translation().y(), t.translation().z()));
+}
+
+void run_kdl(benchmark::State& state, bool warm) {
+  const auto& cs = cases();
+  static const KdlArm arm;
+  KDL::ChainFkSolverPos_recursive fk(arm.chain);
+  KDL::ChainIkSolverVel_pinv ik_vel(arm.chain);
+  KDL::ChainIkSolverPos_NR_JL ik(arm.chain, arm.q_min, arm.q_max, fk, ik_vel, 100, 1e-6);
+  std::vector<KDL::Frame> targets;
+  std::vector<KDL::JntArray> seeds;
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> sign(0, 1);
+  for (const Case& c : cs) {
+    targets.push_back(to_kdl(c.flange_base));
+    KDL::JntArray seed(7);
+    for (unsigned j = 0; j < 7; ++j) {
+      seed(j) = warm ? c.solution.arm.q_rad[j] + (sign(rng) ? 0.01 : -0.01) : 0.0;
+    }
+    seeds.push_back(seed);
+  }
+  KDL::JntArray out(7);
+  std::size_t i = 0;
+  std::int64_t ok = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % cs.size();
+    ok += ik.CartToJnt(seeds[k], targets[k], out) >= 0;
+    benchmark::DoNotOptimize(out);
+  }
+  state.counters["success_rate"] = static_cast<double>(ok) / static_cast<double>(state.iterations());
+}
+
+void BM_KdlNrJlWarm(benchmark::State& state) { run_kdl(state, true); }
+void BM_KdlNrJlCold(benchmark::State& state) { run_kdl(state, false); }
+BENCHMARK(BM_KdlNrJlWarm);
+BENCHMARK(BM_KdlNrJlCold);
+
+}  // namespace
+
+BENCHMARK_MAIN();
