@@ -33,9 +33,9 @@ Eigen::Isometry3d ee_from_arm(const Config& cfg, const iiwa7::Joints& q) {
 }
 
 double rcm_error_m(const Config& cfg, const iiwa7::Joints& q) {
-  const Eigen::Isometry3d ee = ee_from_arm(cfg, q);
-  // The trocar is the origin of its own frame; the shaft is the line through ee along its z.
-  return ee.translation().cross(ee.linear().col(2)).norm();
+  // In the base frame: the shaft is the line through the mount point along the mount's z axis.
+  const Eigen::Isometry3d ee = iiwa7::forward_kinematics(cfg.arm, q) * cfg.T_flange_ee;
+  return (cfg.T_base_trocar.translation() - ee.translation()).cross(ee.linear().col(2)).norm();
 }
 
 Eigen::Isometry3d tip_from_joints(const Config& cfg, const iiwa7::Joints& q, double alpha_rad, double beta_rad) {

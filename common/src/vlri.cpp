@@ -40,6 +40,16 @@ Eigen::Isometry3d link(int alpha_sign, double cos_theta, double sin_theta, doubl
 
 bool finite(const Eigen::Isometry3d& t) { return t.matrix().allFinite(); }
 
+/// 0_3R in closed form from the sines and cosines of phi and psi (the product of Table I's first
+/// three links; its third column is the shaft direction u).
+Eigen::Matrix3d rotation_0_3_sc(double sf, double cf, double sp, double cp) {
+  Eigen::Matrix3d r;
+  r << sf * sp, -cf, sf * cp,  //
+      cp, 0.0, -sp,            //
+      cf * sp, sf, cf * cp;
+  return r;
+}
+
 }  // namespace
 
 Vector6 to_vector(const Joints& q) {
@@ -104,9 +114,7 @@ Eigen::Isometry3d frame_pose(const Joints& q, int i) {
 }
 
 Eigen::Matrix3d rotation_0_3(double phi_rad, double psi_rad) {
-  const Eigen::Matrix3d rxm = rot_x_half_pi(-1);
-  return rxm * rot_z(std::sin(phi_rad), -std::cos(phi_rad)) * rxm *
-         rot_z(std::sin(psi_rad), -std::cos(psi_rad)) * rxm;
+  return rotation_0_3_sc(std::sin(phi_rad), std::cos(phi_rad), std::sin(psi_rad), std::cos(psi_rad));
 }
 
 Eigen::Vector3d wrist_centre(const Joints& q) {
@@ -127,9 +135,14 @@ Eigen::Isometry3d forward_kinematics(const Config& cfg, const Joints& q) {
 }
 
 Eigen::Isometry3d end_effector_pose(const Config& cfg, const Joints& q) {
-  Eigen::Isometry3d t = frame_pose(q, 4);
-  const Eigen::Vector3d u = t.linear().col(2);  // shaft direction = z4 = rho_vec / |rho_vec|
-  t.translation() = -(cfg.shaft_length_m - q.rho_m) * u;
+  const Eigen::Matrix3d r03 = rotation_0_3(q.phi_rad, q.psi_rad);
+  const double cg = std::cos(q.gamma_rad), sg = std::sin(q.gamma_rad);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  // 0_4R = 0_3R RotZ(gamma); z4 = z3 = u, the shaft direction rho_vec / |rho_vec|.
+  t.linear().col(0) = cg * r03.col(0) + sg * r03.col(1);
+  t.linear().col(1) = cg * r03.col(1) - sg * r03.col(0);
+  t.linear().col(2) = r03.col(2);
+  t.translation() = -(cfg.shaft_length_m - q.rho_m) * r03.col(2);
   return t;
 }
 
@@ -146,10 +159,13 @@ Status inverse_kinematics(const Config& cfg, const Eigen::Isometry3d& T_trocar_t
   q.rho_m = rho_vec.norm();
   if (q.rho_m < cfg.singularity.rho_min_m) return Status::kRhoNearZero;
   // eq. (6), and eq. (8) written with the components of rho_vec in {0} (design.md sect. 2).
+  const double h = std::hypot(rho_vec.x(), rho_vec.z());
   q.phi_rad = std::atan2(rho_vec.x(), rho_vec.z());
-  q.psi_rad = std::atan2(-rho_vec.y(), std::hypot(rho_vec.x(), rho_vec.z()));
-  // eqs. (9)-(13): 3_6R = (0_3R)^T R_G.
-  const Eigen::Matrix3d r = rotation_0_3(q.phi_rad, q.psi_rad).transpose() * R_G;
+  q.psi_rad = std::atan2(-rho_vec.y(), h);
+  if (std::abs(q.psi_rad) > kHalfPi - cfg.singularity.psi_margin_rad) return Status::kPsiNearSingular;
+  // eqs. (9)-(13): 3_6R = (0_3R)^T R_G, with the sines and cosines of phi and psi read off rho_vec.
+  const Eigen::Matrix3d r =
+      rotation_0_3_sc(rho_vec.x() / h, rho_vec.z() / h, -rho_vec.y() / q.rho_m, h / q.rho_m).transpose() * R_G;
   q.alpha_rad = std::asin(std::clamp(r(2, 2), -1.0, 1.0));
   q.beta_rad = std::atan2(-r(2, 0), -r(2, 1));
   q.gamma_rad = std::atan2(r(1, 2), r(0, 2));

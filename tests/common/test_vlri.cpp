@@ -57,6 +57,14 @@ TEST(VlriForwardKinematics, EveryFrameMatchesTableIOfThePaper) {
   }
 }
 
+TEST(VlriForwardKinematics, ClosedFormRotation03IsTheProductOfTheFirstThreeLinks) {
+  std::mt19937_64 rng(8);
+  for (int n = 0; n < 1000; ++n) {
+    const Joints q = random_joints(rng);
+    EXPECT_LT((rotation_0_3(q.phi_rad, q.psi_rad) - table_fk(q, 3).topLeftCorner<3, 3>()).cwiseAbs().maxCoeff(), 1e-15);
+  }
+}
+
 TEST(VlriForwardKinematics, WristCentreIsRhoAlongTheShaftDirection) {
   std::mt19937_64 rng(2);
   for (int n = 0; n < 1000; ++n) {
