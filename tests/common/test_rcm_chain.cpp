@@ -116,12 +116,12 @@ TEST(RcmChain, RefusalsNameTheStageAndLeaveTheOutputAlone) {
 /// A tip trajectory a surgeon might make: a 30 mm circle at 135 mm depth with the tool held along
 /// the trocar axis, while the tool rolls from -90 deg to +90 deg (A7's +-175 deg, less the arm's
 /// own share of the roll, bounds what the arm can give).
-Eigen::Isometry3d circle_and_roll(const Config& cfg, double s) {
+Eigen::Isometry3d circle_and_roll(const Config& cfg, double s, double roll_amplitude_deg = 90.0) {
   const Eigen::Isometry3d straight = vlri::forward_kinematics(cfg.instrument, vlri::Joints{0, 0, 0.123, 0, 0, 0});
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   const double angle = 2 * kPi * s;
   t.translation() = Eigen::Vector3d(0.03 * std::cos(angle), 0.03 * std::sin(angle), 0.135);
-  t.linear() = Eigen::AngleAxisd((-90 + 180 * s) * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+  t.linear() = Eigen::AngleAxisd((-roll_amplitude_deg + 2 * roll_amplitude_deg * s) * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
                straight.linear();
   return t;
 }
@@ -154,6 +154,31 @@ TEST(RcmChain, AContinuousTipTrajectoryGivesContinuousJointsWithoutBranchFlips) 
   // A branch flip would be a jump of order 1 rad against a tip step of order 1e-3.
   EXPECT_LT(worst_ratio, 10.0);
   RecordProperty("worst_joint_to_tip_step_ratio", std::to_string(worst_ratio));
+}
+
+TEST(RcmChain, ARollBeyondWhatTheArmCanGiveIsRefusedAsDiscontinuousNotJumped) {
+  // +-170 deg of roll with the circle runs A6 and A7 into their limits part-way; the feasible branch
+  // then ends. The chain must refuse there, not switch to another branch (a jump of radians).
+  const Config cfg;
+  const int steps = 20000;
+  std::optional<Solution> prev;
+  int refused = 0;
+  for (int k = 0; k <= steps; ++k) {
+    Solution s;
+    const Result r = tip_to_joints(cfg, circle_and_roll(cfg, static_cast<double>(k) / steps, 170.0), prev, {}, s);
+    if (!r.ok()) {
+      ++refused;
+      EXPECT_EQ(r.status, Status::kArmRefused);
+      EXPECT_TRUE(r.arm == iiwa7::Status::kDiscontinuous || r.arm == iiwa7::Status::kNoFeasibleArmAngle)
+          << iiwa7::to_string(r.arm);
+      continue;  // the controller holds the last command; the next target is tried from it
+    }
+    if (prev) {
+      ASSERT_LE((s.arm.q_rad - prev->arm.q_rad).cwiseAbs().maxCoeff(), 0.5) << "step " << k;
+    }
+    prev = s;
+  }
+  EXPECT_GT(refused, 0);
 }
 
 }  // namespace
