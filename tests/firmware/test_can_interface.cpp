@@ -331,3 +331,27 @@ TEST(CanInterface, TheSeamIsCalledOncePerTick) {
 
 }  // namespace
 }  // namespace laprob::firmware
+
+namespace laprob::firmware {
+namespace {
+
+TEST(CanInterfaceParameters, TheProtocolTableIsTheOneSourceOfEveryDefault) {
+  // Every default the node reports over CAN is the table's, and applying it was accepted.
+  const ControllerConfig c = default_controller_config();
+  const CanInterfaceConfig can;
+  for (const protocol::ParamDef& p : protocol::kParameters) {
+    float value = 0.0f;
+    ASSERT_EQ(read_parameter(c, can, static_cast<uint8_t>(p.id), value), protocol::ParamStatus::kOk) << p.name;
+    EXPECT_FLOAT_EQ(value, p.default_value) << p.name;
+    if (p.writable) {
+      ControllerConfig again = c;
+      CanInterfaceConfig can_again;
+      EXPECT_EQ(write_parameter(again, can_again, static_cast<uint8_t>(p.id), p.default_value),
+                protocol::ParamStatus::kOk)
+          << p.name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace laprob::firmware

@@ -1,4 +1,6 @@
+#include "laprob/firmware/can_interface.hpp"
 #include "laprob/firmware/controller.hpp"
+#include "laprob/protocol/parameters.hpp"
 
 namespace laprob::firmware {
 
@@ -16,6 +18,12 @@ ControllerConfig default_controller_config() {
   c.homing.home_pose.w_x_rad = 0.0f;
   c.homing.home_pose.w_y_rad = 0.0f;
   c.homing.home_pose.thrust_m = c.kinematics.geometry.home_thrust_m;
+  // The protocol's parameter table is the one source of the tunable defaults: apply each through
+  // the same path a ParamWrite takes (tests/firmware checks every one is accepted).
+  CanInterfaceConfig can;
+  for (const protocol::ParamDef& p : protocol::kParameters) {
+    if (p.writable) (void)write_parameter(c, can, static_cast<uint8_t>(p.id), p.default_value);
+  }
   return c;
 }
 
