@@ -15,6 +15,10 @@ packages=(
   valgrind python3
   # Cortex-M4F firmware port and its QEMU self-test
   gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm
+  # host daemon: configuration, command lines, logs, telemetry (LCM: C++ and Java types, lcm-spy,
+  # lcm-logger), plots, authenticated teleoperation
+  libyaml-cpp-dev libcli11-dev libspdlog-dev libsodium-dev
+  liblcm-dev liblcm-bin liblcm-java default-jdk-headless python3-matplotlib
   # real SocketCAN for the HIL tests: this kernel has no CAN, so they boot user-mode Linux (vcan)
   user-mode-linux kmod can-utils iproute2
 )
