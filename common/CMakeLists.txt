@@ -7,7 +7,7 @@ target_compile_features(laprob_wrist_model INTERFACE cxx_std_17)
 # Host-side kinematics: the virtual instrument, the iiwa 7 R800, the RCM chain.
 # Pure functions over fixed-size Eigen types, no I/O.
 set(LAPROB_COMMON_SOURCES)
-foreach(src vlri.cpp iiwa7.cpp rcm_chain.cpp)
+foreach(src vlri.cpp iiwa7.cpp rcm_chain.cpp exact_instrument.cpp)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${src})
     list(APPEND LAPROB_COMMON_SOURCES src/${src})
   endif()

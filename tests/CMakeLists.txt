@@ -7,7 +7,23 @@ function(laprob_add_gtest name)
   add_executable(${name} ${A_SOURCES})
   target_link_libraries(${name} PRIVATE ${A_LIBS} GTest::gtest GTest::gtest_main)
   laprob_warnings(${name})
-  gtest_discover_tests(${name} PROPERTIES LABELS "${A_LABELS}" DISCOVERY_TIMEOUT 120)
+  list(GET A_LABELS 0 first_label)
+  gtest_discover_tests(${name} PROPERTIES LABELS "${first_label}" DISCOVERY_TIMEOUT 120)
+  list(LENGTH A_LABELS n_labels)
+  if(n_labels GREATER 1)
+    # CMake 3.25's gtest_discover_tests splits a list of labels into separate properties; this
+    # include file, read by CTest after the discovered tests, gives each of them the whole list.
+    set(relabel ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+    file(WRITE ${relabel}
+         "file(STRINGS \"${CMAKE_CURRENT_BINARY_DIR}/${name}[1]_tests.cmake\" lines REGEX \"^add_test\")\n"
+         "foreach(line IN LISTS lines)\n"
+         "  string(REGEX MATCH \"^add_test\\\\(\\\\[=\\\\[([^]]+)\\\\]=\\\\]\" _ \"\${line}\")\n"
+         "  if(CMAKE_MATCH_1)\n"
+         "    set_tests_properties(\"\${CMAKE_MATCH_1}\" PROPERTIES LABELS \"${A_LABELS}\")\n"
+         "  endif()\n"
+         "endforeach()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${relabel})
+  endif()
 endfunction()
 
 foreach(dir ${LAPROB_FOLDERS})
