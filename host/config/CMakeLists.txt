@@ -1,0 +1,5 @@
+find_package(yaml-cpp REQUIRED)
+add_library(laprob_config STATIC src/reader.cpp)
+target_include_directories(laprob_config PUBLIC include)
+target_link_libraries(laprob_config PUBLIC yaml-cpp Eigen3::Eigen PRIVATE fmt::fmt)
+laprob_warnings(laprob_config)
