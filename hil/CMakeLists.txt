@@ -68,3 +68,10 @@ laprob_add_uml_test(hil_vcan_candump_sees_transport
 laprob_add_hil_host_test(hil_local_dump_sees_send
   COMMAND ${scenarios}/local_dump_sees_send.sh $<TARGET_FILE:laprob_can_send> $<TARGET_FILE:laprob_can_dump>
   LABELS can)
+
+# The rigs (a rig folder is added when it is present).
+foreach(rig wrist_node iiwa_sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${rig}/CMakeLists.txt)
+    add_subdirectory(${rig})
+  endif()
+endforeach()

@@ -2,4 +2,10 @@
 add_executable(laprob_kinematics_walkthrough tools/kinematics_walkthrough.cpp)
 target_link_libraries(laprob_kinematics_walkthrough PRIVATE laprob_common fmt::fmt)
 laprob_warnings(laprob_kinematics_walkthrough)
-add_subdirectory(can)
+
+# The host's parts, in dependency order (a part folder is added when it is present).
+foreach(part can config telemetry wrist_link fri teleop daemon)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt)
+    add_subdirectory(${part})
+  endif()
+endforeach()

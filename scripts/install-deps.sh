@@ -18,7 +18,7 @@ packages=(
   # host daemon: configuration, command lines, logs, telemetry (LCM: C++ and Java types, lcm-spy,
   # lcm-logger), plots, authenticated teleoperation
   libyaml-cpp-dev libcli11-dev libspdlog-dev libsodium-dev
-  liblcm-dev liblcm-bin liblcm-java default-jdk-headless python3-matplotlib
+  liblcm-dev libglib2.0-dev liblcm-bin liblcm-java libjchart2d-java default-jdk-headless python3-matplotlib
   # real SocketCAN for the HIL tests: this kernel has no CAN, so they boot user-mode Linux (vcan)
   user-mode-linux kmod can-utils iproute2
 )

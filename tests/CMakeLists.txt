@@ -15,6 +15,7 @@ function(laprob_add_gtest name)
     # include file, read by CTest after the discovered tests, gives each of them the whole list.
     set(relabel ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
     file(WRITE ${relabel}
+         "if(NOT EXISTS \"${CMAKE_CURRENT_BINARY_DIR}/${name}[1]_tests.cmake\")\n  return()\nendif()\n"
          "file(STRINGS \"${CMAKE_CURRENT_BINARY_DIR}/${name}[1]_tests.cmake\" lines REGEX \"^add_test\")\n"
          "foreach(line IN LISTS lines)\n"
          "  string(REGEX MATCH \"^add_test\\\\(\\\\[=\\\\[([^]]+)\\\\]=\\\\]\" _ \"\${line}\")\n"
