@@ -54,6 +54,15 @@ function(laprob_add_hil_host_test name)
     TIMEOUT ${A_TIMEOUT})
 endfunction()
 
+# The rigs are tools users run (the wrist node, the iiwa simulator), so they build with or without
+# the tests; each registers its own scenarios only when tests are on. A rig folder is added when it
+# is present.
+foreach(rig wrist_node iiwa_sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${rig}/CMakeLists.txt)
+    add_subdirectory(${rig})
+  endif()
+endforeach()
+
 if(NOT LAPROB_BUILD_TESTS)
   return()
 endif()
@@ -69,9 +78,3 @@ laprob_add_hil_host_test(hil_local_dump_sees_send
   COMMAND ${scenarios}/local_dump_sees_send.sh $<TARGET_FILE:laprob_can_send> $<TARGET_FILE:laprob_can_dump>
   LABELS can)
 
-# The rigs (a rig folder is added when it is present).
-foreach(rig wrist_node iiwa_sim)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${rig}/CMakeLists.txt)
-    add_subdirectory(${rig})
-  endif()
-endforeach()
