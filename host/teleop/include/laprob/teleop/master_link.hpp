@@ -1,0 +1,117 @@
+#pragma once
+/// @file
+/// The master link over UDP: the daemon's receiver (datagrams -> decoder -> the newest accepted
+/// sample; status back to the console) and the console's sender (readings -> datagrams; status in).
+/// Both are non-blocking and driven by the caller's clock: poll fd() and call poll().
+/// The link timeout itself is the pipeline's (Config::link_timeout_s, from MasterSample::rx_time_s).
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+
+#include "laprob/teleop/decoder.hpp"
+#include "laprob/teleop/master_reading.hpp"
+#include "laprob/teleop/udp.hpp"
+#include "laprob/teleop/wire.hpp"
+
+namespace laprob::teleop {
+
+/// The default master port on 127.0.0.1 (proposal; configuration).
+inline constexpr std::uint16_t kDefaultMasterPort = 47110;
+
+/// Numbers datagrams and encodes them: one per sender.
+class MasterEncoder {
+ public:
+  explicit MasterEncoder(std::uint32_t device_id = 0, std::uint32_t first_sequence = 0,
+                         const wire::Authenticator* auth = nullptr);
+  /// Encodes `reading` with the next sequence number.
+  const wire::MasterDatagram& encode(const MasterReading& reading, std::uint64_t timestamp_ns);
+  std::uint32_t next_sequence() const { return sequence_; }
+
+ private:
+  std::uint32_t device_id_;
+  std::uint32_t sequence_;
+  const wire::Authenticator* auth_;
+  wire::MasterDatagram datagram_{};
+};
+
+/// Where the daemon listens and whom it accepts.
+struct ReceiverConfig {
+  Endpoint bind{0x7f000001u, kDefaultMasterPort};  ///< 127.0.0.1:47110
+  std::optional<Endpoint> allowed_source;          ///< only this peer (port 0: any port of it)
+  DecoderConfig decoder;
+  std::size_t max_datagrams_per_poll = 64;         ///< bounds one poll's work
+};
+
+/// The daemon's end of the master link.
+class MasterReceiver {
+ public:
+  /// `auth` (nullptr: none) must outlive the receiver.
+  explicit MasterReceiver(const ReceiverConfig& config, const wire::Authenticator* auth = nullptr);
+  /// Opens the socket. False with error() on failure.
+  bool open();
+  int fd() const { return socket_.fd(); }
+  Endpoint local() const { return socket_.local(); }
+  const std::string& error() const { return socket_.error(); }
+
+  /// Drains pending datagrams (at most max_datagrams_per_poll) stamped with `now_s`. Returns the
+  /// number accepted; the newest accepted sample is latest().
+  std::size_t poll(double now_s);
+  /// The newest accepted sample so far (its rx_time_s says how fresh it is).
+  const std::optional<MasterSample>& latest() const { return latest_; }
+  /// The source of the newest accepted datagram: where status goes.
+  const std::optional<Endpoint>& peer() const { return peer_; }
+
+  /// Sends a status datagram to peer() (numbered by this receiver). kError when there is no peer.
+  NetStatus send_status(const wire::StatusPacket& status, std::uint64_t timestamp_ns);
+
+  const DecoderState& decoder_state() const { return decoder_.state(); }
+  /// Socket errors seen by poll().
+  std::uint64_t socket_errors() const { return socket_errors_; }
+
+ private:
+  ReceiverConfig config_;
+  const wire::Authenticator* auth_;
+  UdpSocket socket_;
+  MasterDecoder decoder_;
+  std::optional<MasterSample> latest_;
+  std::optional<Endpoint> peer_;
+  std::uint32_t status_sequence_ = 0;
+  std::uint64_t socket_errors_ = 0;
+};
+
+/// The console's end: where it sends, from where.
+struct SenderConfig {
+  Endpoint target{0x7f000001u, kDefaultMasterPort};  ///< the daemon
+  Endpoint bind{0x7f000001u, 0};                     ///< local address (ephemeral port)
+  std::uint32_t device_id = 0;
+  std::uint32_t first_sequence = 0;
+};
+
+/// The console's end of the master link.
+class MasterSender {
+ public:
+  explicit MasterSender(const SenderConfig& config, const wire::Authenticator* auth = nullptr);
+  bool open();
+  int fd() const { return socket_.fd(); }
+  Endpoint local() const { return socket_.local(); }
+  const std::string& error() const { return socket_.error(); }
+
+  /// Encodes and sends one reading.
+  NetStatus send(const MasterReading& reading, std::uint64_t timestamp_ns);
+  std::uint32_t next_sequence() const { return encoder_.next_sequence(); }
+
+  /// Drains status datagrams from the daemon (only from the target address). Returns the number accepted.
+  std::size_t poll_status();
+  const std::optional<wire::StatusPacket>& latest_status() const { return latest_status_; }
+  const DecoderState& status_decoder_state() const { return status_decoder_.state(); }
+
+ private:
+  SenderConfig config_;
+  UdpSocket socket_;
+  MasterEncoder encoder_;
+  StatusDecoder status_decoder_;
+  std::optional<wire::StatusPacket> latest_status_;
+};
+
+}  // namespace laprob::teleop

@@ -1,0 +1,29 @@
+# laprob_teleop: datagrams and decoder, tremor filter, pipeline (gates and guards), scripted
+# operator, UDP loopback. Seeded, simulated time, no sleeps (label daemon;teleop).
+laprob_add_gtest(test_teleop_wire
+  SOURCES test_wire_decoder.cpp
+  LIBS laprob_teleop
+  LABELS daemon teleop)
+
+laprob_add_gtest(test_teleop_filter
+  SOURCES test_tremor_filter.cpp
+  LIBS laprob_teleop
+  LABELS daemon teleop)
+
+laprob_add_gtest(test_teleop_pipeline
+  SOURCES test_pipeline.cpp test_guards.cpp
+  LIBS laprob_teleop
+  LABELS daemon teleop)
+
+laprob_add_gtest(test_teleop_operator
+  SOURCES test_scripted_operator.cpp
+  LIBS laprob_teleop
+  LABELS daemon teleop)
+
+laprob_add_gtest(test_teleop_udp
+  SOURCES test_udp_loopback.cpp
+  LIBS laprob_teleop
+  LABELS daemon teleop)
+target_compile_definitions(test_teleop_udp PRIVATE
+  LAPROB_SCRIPTED_OPERATOR_EXE="$<TARGET_FILE:laprob_scripted_operator>")
+add_dependencies(test_teleop_udp laprob_scripted_operator)
