@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace laprob::iiwa7 {
 namespace {
@@ -19,52 +20,275 @@ constexpr double kReachSlack_m = 1e-12;
 // Joints this close outside a limit (rounding at an interval boundary) are clamped onto it.
 constexpr double kLimitRoundingSlack_rad = 1e-12;
 
-// sin(alpha_i), cos(alpha_i) of the DH table, exact.
+// sin(alpha_i) of the DH table, exact (cos(alpha_i) = 0 but for alpha_7 = 0).
 constexpr std::array<double, 7> kSinAlpha = {-1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 0.0};
-constexpr std::array<double, 7> kCosAlpha = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0};
 
 inline double lin(const Eigen::Vector3d& k, double s, double c) { return k[0] * s + k[1] * c + k[2]; }
 
 inline bool finite(double x) { return std::isfinite(x); }
 
+// ---------------------------------------------------------------------------------------------
+// atan2 and sincos for the per-cycle paths: libm's cost ~150 (atan2) and ~135 (sin and cos)
+// x86 instructions, these ~60 each. Both within ~2.2 ulp of the exact value (checked against long
+// double over 2e7 random arguments); non-finite or huge arguments and atan2(0, 0) go to libm.
+// Coefficients: minimax-like (Lawson-weighted Chebyshev least-squares) fits of the relative
+// error in 60-digit arithmetic:
+//   atan(s) = s + s t P(t), t = s^2, |s| <= tan(pi/8)   (truncation < 0.01 ulp)
+//   sin(r) = r + r z S(z), cos(r) = 1 - z/2 + z^2 C(z), z = r^2, |r| <= pi/4 * 1.005   (< 0.02 ulp)
+constexpr std::array<double, 11> kAtanP = {-0.333333333333332, 0.19999999999953189,
+    -0.14285714280159156, 0.11111110781740056, -0.0909089771238503, 0.07692059475577667,
+    -0.06663096333281698, 0.05847837632566681, -0.0503908992979566, 0.03805951854043963,
+    -0.017902100952568403};
+constexpr std::array<double, 6> kSinP = {-0.1666666666666663, 0.008333333333321546,
+    -0.00019841269829121505, 2.755731345537888e-06, -2.5050721176474478e-08,
+    1.5894654626297166e-10};
+constexpr std::array<double, 6> kCosP = {0.04166666666666659, -0.0013888888888872266,
+    2.4801587288346106e-05, -2.7557314030122877e-07, 2.0875680166268314e-09,
+    -1.135744622854834e-11};
+constexpr double kTanPi8 = 0.41421356237309503;
+constexpr double kPio4Hi = 0.7853981633974483, kPio4Lo = 3.061616997868383e-17;  // pi/4 = hi + lo
+constexpr double kPio2Hi = 1.5707963267948966, kPio2Lo = 6.123233995736766e-17;  // pi/2 = hi + lo
+constexpr double kPiHi = 3.141592653589793, kPiLo = 1.2246467991473532e-16;      // pi = hi + lo
+constexpr double kTwoOverPi = 0.6366197723675814;
+// Cody-Waite pi/2 = kC1 + kC2 + kC3 (kC1, kC2 with 33 significant bits: k * kC1, k * kC2 exact).
+constexpr double kPio2C1 = 1.5707963267341256, kPio2C2 = 6.077100506303966e-11,
+                 kPio2C3 = 2.0222662487959506e-21;
+constexpr double kRoundToInt = 6755399441055744.0;  // 1.5 * 2^52: (v + k) - k rounds v to an integer
+
+// Horner evaluation of sum_i k[i] x^i, fully unrolled.
+template <std::size_t N, std::size_t I = 0>
+inline double horner(const std::array<double, N>& k, double x) {
+  if constexpr (I + 1 == N) {
+    return k[I];
+  } else {
+    return k[I] + x * horner<N, I + 1>(k, x);
+  }
+}
+
+inline double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const bool swap = ay > ax;
+  const double num = swap ? ax : ay, den = swap ? ay : ax;
+  // atan(num / den) in [0, pi/4]: above tan(pi/8), pi/4 + atan((num - den) / (num + den)).
+  const bool reduce = num > kTanPi8 * den;
+  const double s = reduce ? (num - den) / (num + den) : num / den;  // |s| <= tan(pi/8)
+  // s is NaN exactly for (0, 0), (inf, inf) and NaN arguments (a finite over an infinite one
+  // gives 0, which is right): those go to libm.
+  if (s != s) return std::atan2(y, x);
+  const double t = s * s;
+  double r = s + s * (t * horner(kAtanP, t));
+  if (reduce) r = kPio4Hi + (r + kPio4Lo);
+  if (swap) r = (kPio2Hi - r) + kPio2Lo;
+  if (x < 0.0) r = (kPiHi - r) + kPiLo;
+  return std::copysign(r, y);
+}
+
+inline void fast_sincos(double x, double& s, double& c) {
+  if (!(std::abs(x) < 1e5)) {  // large or non-finite: libm's full range reduction
+    s = std::sin(x);
+    c = std::cos(x);
+    return;
+  }
+  const double kf = (x * kTwoOverPi + kRoundToInt) - kRoundToInt;  // nearest multiple of pi/2
+  const int k = static_cast<int>(kf);
+  const double r = ((x - kf * kPio2C1) - kf * kPio2C2) - kf * kPio2C3;
+  const double z = r * r;
+  const double ps = horner(kSinP, z);
+  const double pc = horner(kCosP, z);
+  const double sr = r + r * (z * ps);
+  const double cr = 1.0 - 0.5 * z + (z * z) * pc;
+  switch (k & 3) {
+    case 0:
+      s = sr;
+      c = cr;
+      break;
+    case 1:
+      s = cr;
+      c = -sr;
+      break;
+    case 2:
+      s = -sr;
+      c = -cr;
+      break;
+    default:
+      s = -cr;
+      c = sr;
+      break;
+  }
+}
+
+inline double fast_cos(double x) {
+  double s, c;
+  fast_sincos(x, s, c);
+  return c;
+}
+
+// Small scalar 3-vectors: the hot paths below are written without Eigen expression temporaries.
+struct V3 {
+  double x, y, z;
+};
+inline V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+inline V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+inline V3 operator*(double k, V3 a) { return {k * a.x, k * a.y, k * a.z}; }
+inline double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+// The arm-angle parametrisation as solve uses it, in plain arrays and without the zero-initialised
+// public struct (`expand` fills that for parametrise): build_reference sets everything but the
+// joint coefficient triples num, den, arg, which complete_param adds (solve skips them while the
+// seed keeps the margin: joints_at_direct evaluates one arm angle from the reference alone).
+struct FastParam {
+  Status status;
+  GlobalConfig gc;
+  double l;                     // |x_sw|
+  double q4;                    // the elbow
+  V3 u;                         // shoulder -> wrist unit vector
+  std::array<double, 3> v;      // u . R03o.col(k): Cs = u v^T, Bs = R03o - Cs
+  std::array<double, 9> as, bs;  // As, Bs, column-major
+  std::array<std::array<double, 3>, 4> num, den;  // joints 1, 3, 5, 7: atan2(num . w, den . w)
+  std::array<std::array<double, 3>, 2> arg;       // joints 2, 6: sign * acos(arg . w)
+  std::array<double, 2> sign;                     // gc2, gc6
+  // What the joint coefficients are built from (build_reference), for complete_param and for
+  // evaluating the joints at one arm angle without them (joints_at_direct).
+  double c4, s4;      // cos, sin of the elbow
+  V3 r0, r1, r2;      // columns of the reference shoulder R03o
+  const double* r07;  // the flange pose's 4x4 matrix, column-major (valid during the call)
+};
+
+inline double lin3(const std::array<double, 3>& k, double s, double c) {
+  return k[0] * s + k[1] * c + k[2];
+}
+
+// Uniform access to the joint functions of either parametrisation (tan joint t = 0..3 is joint
+// 2t + 1, cos joint k = 0..1 is joint 4k + 2).
+inline double tan_num(const FastParam& p, int t, double s, double c) {
+  return lin3(p.num[static_cast<std::size_t>(t)], s, c);
+}
+inline double tan_den(const FastParam& p, int t, double s, double c) {
+  return lin3(p.den[static_cast<std::size_t>(t)], s, c);
+}
+inline double cos_arg(const FastParam& p, int k, double s, double c) {
+  return lin3(p.arg[static_cast<std::size_t>(k)], s, c);
+}
+inline double cos_sign(const FastParam& p, int k) { return p.sign[static_cast<std::size_t>(k)]; }
+inline double elbow(const FastParam& p) { return p.q4; }
+inline const double* shoulder_a_data(const FastParam& p) { return p.as.data(); }
+inline const double* shoulder_b_data(const FastParam& p) { return p.bs.data(); }
+
+inline double tan_num(const ArmAngleParametrisation& p, int t, double s, double c) {
+  return lin(p.joint[static_cast<std::size_t>(2 * t)].num, s, c);
+}
+inline double tan_den(const ArmAngleParametrisation& p, int t, double s, double c) {
+  return lin(p.joint[static_cast<std::size_t>(2 * t)].den, s, c);
+}
+inline double cos_arg(const ArmAngleParametrisation& p, int k, double s, double c) {
+  return lin(p.joint[static_cast<std::size_t>(4 * k + 1)].arg, s, c);
+}
+inline double cos_sign(const ArmAngleParametrisation& p, int k) {
+  return p.joint[static_cast<std::size_t>(4 * k + 1)].sign;
+}
+inline double elbow(const ArmAngleParametrisation& p) { return p.joint[3].constant_rad; }
+inline const double* shoulder_a_data(const ArmAngleParametrisation& p) { return p.shoulder_a.data(); }
+inline const double* shoulder_b_data(const ArmAngleParametrisation& p) { return p.shoulder_b.data(); }
+
+// Joints of a parametrisation (status kOk) at the arm angle with sine s and cosine c: kOk, or
+// kSingular when q2 or q6 is within kSingularSinTolerance of 0 (the joints are filled anyway).
+template <class P>
+inline Status joints_at(const P& par, double s, double c, Joints& q) {
+  const double n1 = tan_num(par, 0, s, c), d1 = tan_den(par, 0, s, c);
+  const double n3 = tan_num(par, 1, s, c), d3 = tan_den(par, 1, s, c);
+  const double n5 = tan_num(par, 2, s, c), d5 = tan_den(par, 2, s, c);
+  const double n7 = tan_num(par, 3, s, c), d7 = tan_den(par, 3, s, c);
+  const double abs_s2 = std::sqrt(n1 * n1 + d1 * d1);
+  const double abs_s6 = std::sqrt(n5 * n5 + d5 * d5);
+  q[0] = fast_atan2(n1, d1);
+  q[1] = fast_atan2(cos_sign(par, 0) * abs_s2, cos_arg(par, 0, s, c));
+  q[2] = fast_atan2(n3, d3);
+  q[3] = elbow(par);
+  q[4] = fast_atan2(n5, d5);
+  q[5] = fast_atan2(cos_sign(par, 1) * abs_s6, cos_arg(par, 1, s, c));
+  q[6] = fast_atan2(n7, d7);
+  return (abs_s2 < kSingularSinTolerance || abs_s6 < kSingularSinTolerance) ? Status::kSingular
+                                                                            : Status::kOk;
+}
+
+// Frobenius projection of the shoulder orientation R03(q) of joints q onto the circle
+// R03(psi) = As sin psi + Bs cos psi + Cs: returns (a, b) = (<As, R03(q)>, <Bs, R03(q)>), so that
+// the closest arm angle is atan2(a, b).
+template <class P>
+inline void shoulder_projection(const P& par, const Joints& q, double& a, double& b) {
+  double c1, s1, c2, s2, c3, s3;
+  fast_sincos(q[0], s1, c1);
+  fast_sincos(q[1], s2, c2);
+  fast_sincos(q[2], s3, c3);
+  // R03 = [[c1c2c3 - s1s3, c1s2, c1c2s3 + s1c3], [s1c2c3 + c1s3, s1s2, s1c2s3 - c1c3],
+  //        [-s2c3, c2, -s2s3]], column-major like the coefficient matrices.
+  const double c1c2 = c1 * c2, s1c2 = s1 * c2;
+  const double r0 = c1c2 * c3 - s1 * s3, r1 = s1c2 * c3 + c1 * s3, r2 = -s2 * c3;
+  const double r3 = c1 * s2, r4 = s1 * s2, r5 = c2;
+  const double r6 = c1c2 * s3 + s1 * c3, r7 = s1c2 * s3 - c1 * c3, r8 = -s2 * s3;
+  const double* pa = shoulder_a_data(par);
+  const double* pb = shoulder_b_data(par);
+  a = (pa[0] * r0 + pa[1] * r1 + pa[2] * r2) + (pa[3] * r3 + pa[4] * r4 + pa[5] * r5) +
+      (pa[6] * r6 + pa[7] * r7 + pa[8] * r8);
+  b = (pb[0] * r0 + pb[1] * r1 + pb[2] * r2) + (pb[3] * r3 + pb[4] * r4 + pb[5] * r5) +
+      (pb[6] * r6 + pb[7] * r7 + pb[8] * r8);
+}
+
 std::array<double, 7> link_offsets(const Config& cfg) {
   return {cfg.d_bs_m, 0.0, cfg.d_se_m, 0.0, cfg.d_ew_m, 0.0, cfg.d_wf_m};
 }
 
-// R <- R * RotZ(q) * RotX(alpha_i), using alpha_i in {+-pi/2} for i < 6 and alpha_7 = 0:
-// RotZ(q) RotX(alpha) = [[c, -s ca, s sa], [s, c ca, -c sa], [0, sa, ca]].
-inline void post_multiply_joint(Eigen::Matrix3d& r, double q, int i) {
-  const double c = std::cos(q);
-  const double s = std::sin(q);
-  const Eigen::Vector3d x = r.col(0);
-  const Eigen::Vector3d y = r.col(1);
-  r.col(0) = c * x + s * y;
-  if (kCosAlpha[static_cast<std::size_t>(i)] != 0.0) {  // alpha = 0
-    r.col(1) = c * y - s * x;
-    return;
+// Frames 0..N (N joints applied): rotation columns x, y, z and origin p of frame N, from
+// T(i-1,i) = RotZ(q_i) TransZ(d_i) RotX(alpha_i) with alpha_i = -+pi/2 for i < 7, alpha_7 = 0:
+// RotZ(q) RotX(alpha) = [[c, -s ca, s sa], [s, c ca, -c sa], [0, sa, ca]]. Unrolled per joint, so
+// that the +-1 and 0 entries of the DH table cost nothing; d_i = 0 for the even joints (A2, A4, A6).
+struct Frame {
+  V3 x, y, z, p;
+};
+
+inline V3 neg(V3 a) { return {-a.x, -a.y, -a.z}; }
+
+template <int I>
+inline void apply_joint(Frame& f, const std::array<double, 7>& d, double s, double c) {
+  if constexpr (I == 0) {
+    // From the identity, alpha_1 = -pi/2.
+    f.p = {0.0, 0.0, d[0]};
+    f.x = {c, s, 0.0};
+    f.y = {0.0, 0.0, -1.0};
+    f.z = {-s, c, 0.0};
+  } else {
+    if constexpr (I % 2 == 0) f.p = f.p + d[I] * f.z;
+    const V3 x = f.x, y = f.y;
+    f.x = c * x + s * y;
+    if constexpr (I == 6) {  // alpha = 0
+      f.y = c * y - s * x;
+    } else if constexpr (kSinAlpha[I] > 0.0) {
+      f.y = f.z;
+      f.z = s * x - c * y;
+    } else {
+      f.y = neg(f.z);
+      f.z = c * y - s * x;
+    }
   }
-  const double sa = kSinAlpha[static_cast<std::size_t>(i)];
-  r.col(1) = sa * r.col(2);
-  r.col(2) = sa * (s * x - c * y);
 }
 
-// Frames 0..n (n joints applied): returns rotation and origin of frame n.
-void chain(const Config& cfg, const Joints& q, int n, Eigen::Matrix3d& r, Eigen::Vector3d& p) {
-  const auto d = link_offsets(cfg);
-  r.setIdentity();
-  p.setZero();
-  for (int i = 0; i < n; ++i) {
-    p += r.col(2) * d[static_cast<std::size_t>(i)];
-    post_multiply_joint(r, q[i], i);
-  }
+template <int N, int... I>
+inline Frame chain_impl(const Config& cfg, const Joints& q, std::integer_sequence<int, I...>) {
+  const std::array<double, 7> d = link_offsets(cfg);
+  std::array<double, N> s{}, c{};
+  (fast_sincos(q[I], s[I], c[I]), ...);
+  Frame f;
+  (apply_joint<I>(f, d, s[I], c[I]), ...);
+  return f;
 }
 
-// Rotation of frame n in the base frame.
-Eigen::Matrix3d rotation_chain(const Joints& q, int n) {
-  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < n; ++i) post_multiply_joint(r, q[i], i);
-  return r;
+template <int N>
+inline Frame chain(const Config& cfg, const Joints& q) {
+  return chain_impl<N>(cfg, q, std::make_integer_sequence<int, N>{});
 }
+
+inline Eigen::Vector3d to_eigen(V3 v) { return Eigen::Vector3d(v.x, v.y, v.z); }
 
 bool gc_valid(const GlobalConfig& gc) {
   auto ok = [](int g) { return g == 1 || g == -1; };
@@ -132,18 +356,18 @@ bool nearest_point(const ArmAngleIntervals& set, double psi, double& out_psi, in
 // Limit check of one arm-angle dependent joint at (sin psi, cos psi), without trigonometry.
 struct JointCheck {
   bool tan = true;
-  Eigen::Vector3d num, den;  // tan: q = atan2(num . w, den . w); cos: num is the acos argument
+  std::array<double, 3> num, den;  // tan: q = atan2(num . w, den . w); cos: num is the acos argument
   double clo = 0.0, slo = 0.0, chi = 0.0, shi = 0.0;  // tan: directions of the limits
   bool wide = false;                                  // tan: limit arc wider than pi
   double fmin = 0.0, fmax = 0.0;                      // cos: band of the argument
 
   bool ok(double s, double c) const {
     if (!tan) {
-      const double f = lin(num, s, c);
+      const double f = lin3(num, s, c);
       return f >= fmin && f <= fmax;
     }
-    const double y = lin(num, s, c);
-    const double x = lin(den, s, c);
+    const double y = lin3(num, s, c);
+    const double x = lin3(den, s, c);
     // cross(a, b) = a.x b.y - a.y b.x for direction vectors (x, y) = (cos-like, sin-like).
     if (!wide) return clo * y - slo * x >= 0.0 && x * shi - y * chi >= 0.0;
     // Outside only in the complementary arc (hi, lo + 2 pi), which is narrower than pi.
@@ -194,7 +418,7 @@ struct Roots {
     const double inv = 1.0 / r2;
     auto keep = [&](double cc, double ss) {
       if (check == nullptr) return true;
-      return lin(check->num, ss, cc) * sl + lin(check->den, ss, cc) * cl >= -1e-9;
+      return lin3(check->num, ss, cc) * sl + lin3(check->den, ss, cc) * cl >= -1e-9;
     };
     const double c1 = (-k * b - sq * a) * inv, s1 = (-k * a + sq * b) * inv;
     if (keep(c1, s1)) push(c1, s1, who);
@@ -249,7 +473,7 @@ struct Roots {
 };
 
 inline double angle_of(double c, double s) {
-  double a = std::atan2(s, c);
+  double a = fast_atan2(s, c);
   if (a >= kPi) a = -kPi;
   return a;
 }
@@ -288,16 +512,31 @@ double golden_max(F f, double a, double b, int iters) {
   return f1 > f2 ? x1 : x2;
 }
 
-// Arm angle maximising the limit distance of the psi-dependent joints over some arcs of a set
-// (all arcs, or only arc `only`): samples spread over the arcs by length, then a golden-section
-// refinement around the best sample.
 struct Best {
   double psi = 0.0;
   double value = -std::numeric_limits<double>::infinity();
 };
 
-Best sample_and_refine(const Config& cfg, const ArmAngleParametrisation& par,
-                       const ArmAngleIntervals& set, int only = -1) {
+template <class P>
+ArmAngleIntervals compute_intervals(const Config& config, const P& param, double margin_rad,
+                                    unsigned joint_mask);
+
+// Limit distance of the arm-angle dependent joints at arm angle psi.
+template <class P>
+double psi_distance_at(const Config& cfg, const P& par, double psi) {
+  double s, c;
+  fast_sincos(psi, s, c);
+  Joints q;
+  joints_at(par, s, c, q);
+  return psi_joint_limit_distance(cfg, q);
+}
+
+// Arm angle maximising the limit distance of the psi-dependent joints over some arcs of a set
+// (all arcs, or only arc `only`): samples spread over the arcs by length, then a golden-section
+// refinement around the best sample.
+template <class P>
+Best sample_and_refine(const Config& cfg, const P& par, const ArmAngleIntervals& set,
+                       int only = -1) {
   Best best;
   if (set.count == 0) return best;
   const int first = only >= 0 ? only : 0;
@@ -316,7 +555,7 @@ Best sample_and_refine(const Config& cfg, const ArmAngleParametrisation& par,
     const double h = w / n;
     for (int k = 0; k < n; ++k) {
       const double t = (k + 0.5) * h;
-      const double v = psi_joint_limit_distance(cfg, joints_at_arm_angle(par, iv.lo_rad + t).q_rad);
+      const double v = psi_distance_at(cfg, par, iv.lo_rad + t);
       if (v > best.value) {
         best.value = v;
         best_arc = i;
@@ -327,7 +566,7 @@ Best sample_and_refine(const Config& cfg, const ArmAngleParametrisation& par,
   }
   const ArmAngleInterval& iv = set.interval[static_cast<std::size_t>(best_arc)];
   auto objective = [&](double t) {
-    return psi_joint_limit_distance(cfg, joints_at_arm_angle(par, iv.lo_rad + t).q_rad);
+    return psi_distance_at(cfg, par, iv.lo_rad + t);
   };
   const double a = std::max(0.0, best_t - best_h);
   const double b = std::min(iv.width_rad(), best_t + best_h);
@@ -345,13 +584,13 @@ Best sample_and_refine(const Config& cfg, const ArmAngleParametrisation& par,
 // certificate from the closed form: if no arm angle of `set` keeps every joint
 // (value + kCertificate_rad) from its limits, the value is the maximum to within that; otherwise
 // search again on the arcs that do.
-Best maximise_limit_distance(const Config& cfg, const ArmAngleParametrisation& par,
-                             const ArmAngleIntervals& set) {
+template <class P>
+Best maximise_limit_distance(const Config& cfg, const P& par, const ArmAngleIntervals& set) {
   constexpr double kCertificate_rad = 1e-7;
   Best best = sample_and_refine(cfg, par, set);
   for (int round = 0; round < 16; ++round) {
     const ArmAngleIntervals better_all =
-        feasible_arm_angle_intervals(cfg, par, std::max(0.0, best.value + kCertificate_rad));
+        compute_intervals(cfg, par, std::max(0.0, best.value + kCertificate_rad), 0x7fu);
     ArmAngleIntervals better;
     for (int i = 0; i < better_all.count; ++i) {
       const ArmAngleInterval& b = better_all.interval[static_cast<std::size_t>(i)];
@@ -371,6 +610,387 @@ Best maximise_limit_distance(const Config& cfg, const ArmAngleParametrisation& p
   return best;
 }
 
+// One joint function of either parametrisation: pointers to its coefficient triples (sin, cos, 1).
+struct JointView {
+  JointFunctionKind kind;
+  const double* num;  // kTan
+  const double* den;  // kTan
+  const double* arg;  // kCos
+  double sign;        // kCos
+};
+
+inline double lin3(const double* k, double s, double c) { return k[0] * s + k[1] * c + k[2]; }
+
+inline JointView view(const ArmAngleParametrisation& p, int j) {
+  const JointFunction& f = p.joint[static_cast<std::size_t>(j)];
+  return {f.kind, f.num.data(), f.den.data(), f.arg.data(), static_cast<double>(f.sign)};
+}
+
+inline JointView view(const FastParam& p, int j) {
+  if (j % 2 == 0) {
+    const std::size_t t = static_cast<std::size_t>(j / 2);
+    return {JointFunctionKind::kTan, p.num[t].data(), p.den[t].data(), nullptr, 0.0};
+  }
+  if (j != 3) {
+    const std::size_t k = static_cast<std::size_t>(j / 4);
+    return {JointFunctionKind::kCos, nullptr, nullptr, p.arg[k].data(), p.sign[k]};
+  }
+  return {JointFunctionKind::kConstant, nullptr, nullptr, nullptr, 0.0};
+}
+
+// The limit checks of the arm-angle dependent joints with limits shrunk by margin_rad and the
+// arm angles at which any of them meets its (shrunk) limit. False when some joint's shrunk range
+// is empty (then no arm angle is feasible).
+template <class P>
+bool limit_roots(const Config& config, const P& param, double margin_rad,
+                 std::array<JointCheck, kMaxChecks>& checks, int& nchecks, Roots& roots,
+                 unsigned joint_mask = 0x7fu) {
+  nchecks = 0;
+  roots.n = 0;
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (j == 3 || (joint_mask & (1u << j)) == 0) continue;
+    const JointView f = view(param, j);
+    const double lo = config.q_min_rad[j] + margin_rad;
+    const double hi = config.q_max_rad[j] - margin_rad;
+    if (!(lo <= hi)) return false;
+    const std::uint8_t who = static_cast<std::uint8_t>(1u << nchecks);
+    JointCheck& t = checks[static_cast<std::size_t>(nchecks)];
+    if (f.kind == JointFunctionKind::kTan) {
+      if (hi - lo >= kTwoPi) continue;  // no constraint
+      t.tan = true;
+      t.num = {f.num[0], f.num[1], f.num[2]};
+      t.den = {f.den[0], f.den[1], f.den[2]};
+      fast_sincos(hi, t.shi, t.chi);
+      if (lo == -hi) {  // symmetric limits (the R800's): one sincos
+        t.clo = t.chi;
+        t.slo = -t.shi;
+      } else {
+        fast_sincos(lo, t.slo, t.clo);
+      }
+      t.wide = hi - lo > kPi;
+      ++nchecks;
+      // q = lambda (or lambda + pi)  <=>  num cos(lambda) - den sin(lambda) = 0.
+      std::array<double, 3> e_lo, e_hi;
+      for (std::size_t i = 0; i < 3; ++i) {
+        e_lo[i] = f.num[i] * t.clo - f.den[i] * t.slo;
+        e_hi[i] = f.num[i] * t.chi - f.den[i] * t.shi;
+      }
+      roots.add_equation(e_lo[0], e_lo[1], e_lo[2], who, &t, t.clo, t.slo);
+      roots.add_equation(e_hi[0], e_hi[1], e_hi[2], who, &t, t.chi, t.shi);
+    } else if (f.kind == JointFunctionKind::kCos) {
+      // q = sign * acos(f) in [lo, hi]  <=>  acos(f) in [tlo, thi]  <=>  f in [cos thi, cos tlo].
+      const double tlo = f.sign > 0 ? std::max(lo, 0.0) : std::max(-hi, 0.0);
+      const double thi = f.sign > 0 ? std::min(hi, kPi) : std::min(-lo, kPi);
+      if (tlo > thi) return false;
+      t.tan = false;
+      t.num = {f.arg[0], f.arg[1], f.arg[2]};
+      t.fmin = thi >= kPi ? -std::numeric_limits<double>::infinity() : fast_cos(thi);
+      t.fmax = tlo <= 0.0 ? std::numeric_limits<double>::infinity() : fast_cos(tlo);
+      ++nchecks;
+      if (finite(t.fmin)) roots.add_equation(f.arg[0], f.arg[1], f.arg[2] - t.fmin, who, nullptr, 0, 0);
+      if (finite(t.fmax)) roots.add_equation(f.arg[0], f.arg[1], f.arg[2] - t.fmax, who, nullptr, 0, 0);
+    }
+  }
+  return true;
+}
+
+// Local model of the limit distance of the arm-angle dependent joints (all but joint 4) at one
+// arm angle: per joint the distance to its nearer limit with its first and second derivatives in
+// psi (closed form from the tan / cos structure of the joints), and their minimum f.
+struct DistanceModel {
+  std::array<double, 6> d, g, h;
+  double f = 0.0;
+  Joints q;                          // the joints at that arm angle
+  Status status = Status::kOk;       // kSingular when q2 or q6 is at 0 (as joints_at_arm_angle)
+};
+
+constexpr std::array<int, 6> kPsiJoints = {0, 1, 2, 4, 5, 6};
+
+// Value, first and second derivative in psi of a tan-type joint atan2(n, d) with n, d affine in
+// (sin psi, cos psi); also n^2 + d^2.
+inline void tan_joint_model(const double* kn, const double* kd, double s, double c, double& n,
+                            double& d, double& qp, double& qpp, double& nd2) {
+  n = kn[0] * s + kn[1] * c + kn[2];
+  d = kd[0] * s + kd[1] * c + kd[2];
+  const double n1 = kn[0] * c - kn[1] * s, d1 = kd[0] * c - kd[1] * s;
+  const double n2 = kn[2] - n, d2 = kd[2] - d;
+  nd2 = n * n + d * d;
+  const double num = n1 * d - n * d1;          // q' = num / nd2
+  const double num1 = n2 * d - n * d2;         // num'
+  const double den1 = 2.0 * (n * n1 + d * d1);  // nd2'
+  qp = num / nd2;
+  qpp = (num1 * nd2 - num * den1) / (nd2 * nd2);
+}
+
+// The same for a cos-type joint sg * acos(f), f affine in (sin psi, cos psi), |sin q| = sq.
+inline void cos_joint_model(const double* ka, double sg, double sq, double s, double c, double& f,
+                            double& qp, double& qpp) {
+  f = ka[0] * s + ka[1] * c + ka[2];
+  const double f1 = ka[0] * c - ka[1] * s, f2 = ka[2] - f;
+  qp = -sg * f1 / sq;
+  qpp = -sg * (f2 * sq * sq + f * f1 * f1) / (sq * sq * sq);
+}
+
+template <class P>
+void distance_model(const Config& cfg, const P& par, double psi, DistanceModel& m,
+                    const Joints* known = nullptr) {
+  double s, c;
+  fast_sincos(psi, s, c);
+  const JointView v1 = view(par, 0), v2 = view(par, 1), v3 = view(par, 2), v5 = view(par, 4),
+                  v6 = view(par, 5), v7 = view(par, 6);
+  std::array<double, 7> qp, qpp;
+  double n1, d1, s2sq, n3, d3, dummy, n5, d5, s6sq, n7, d7, f2, f6;
+  tan_joint_model(v1.num, v1.den, s, c, n1, d1, qp[0], qpp[0], s2sq);
+  tan_joint_model(v3.num, v3.den, s, c, n3, d3, qp[2], qpp[2], dummy);
+  tan_joint_model(v5.num, v5.den, s, c, n5, d5, qp[4], qpp[4], s6sq);
+  tan_joint_model(v7.num, v7.den, s, c, n7, d7, qp[6], qpp[6], dummy);
+  const double abs_s2 = std::sqrt(s2sq), abs_s6 = std::sqrt(s6sq);  // as joints_at
+  cos_joint_model(v2.arg, v2.sign, abs_s2, s, c, f2, qp[1], qpp[1]);
+  cos_joint_model(v6.arg, v6.sign, abs_s6, s, c, f6, qp[5], qpp[5]);
+  Joints& q = m.q;
+  if (known) {
+    q = *known;
+  } else {
+    q[0] = fast_atan2(n1, d1);
+    q[1] = fast_atan2(v2.sign * abs_s2, f2);
+    q[2] = fast_atan2(n3, d3);
+    q[3] = elbow(par);
+    q[4] = fast_atan2(n5, d5);
+    q[5] = fast_atan2(v6.sign * abs_s6, f6);
+    q[6] = fast_atan2(n7, d7);
+  }
+  m.status = (abs_s2 < kSingularSinTolerance || abs_s6 < kSingularSinTolerance) ? Status::kSingular
+                                                                                : Status::kOk;
+  m.f = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < kPsiJoints.size(); ++k) {
+    const int j = kPsiJoints[k];
+    const std::size_t uj = static_cast<std::size_t>(j);
+    const double to_lo = q[j] - cfg.q_min_rad[j], to_hi = cfg.q_max_rad[j] - q[j];
+    double gp = qp[uj], hp = qpp[uj];
+    if (!finite(gp) || !finite(hp)) gp = hp = 0.0;  // q2 or q6 at 0: no usable derivative
+    if (to_lo <= to_hi) {
+      m.d[k] = to_lo;
+      m.g[k] = gp;
+      m.h[k] = hp;
+    } else {
+      m.d[k] = to_hi;
+      m.g[k] = -gp;
+      m.h[k] = -hp;
+    }
+    m.f = std::min(m.f, m.d[k]);
+  }
+}
+
+// Maximiser of min_k (d_k + g_k x + h_k x^2 / 2) over x in [lo, hi] (lo <= 0 <= hi): the maximum
+// of a minimum of parabolas lies at an end, at a vertex of one, or where two cross.
+double model_step(const DistanceModel& m, double lo, double hi, double& model_value) {
+  const double r = std::max(-lo, hi);
+  double upper = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < 6; ++k) {
+    upper = std::min(upper, m.d[k] + std::abs(m.g[k]) * r + 0.5 * std::max(m.h[k], 0.0) * r * r);
+  }
+  std::array<std::size_t, 6> act{};
+  int na = 0;
+  for (std::size_t k = 0; k < 6; ++k) {
+    if (m.d[k] - std::abs(m.g[k]) * r + 0.5 * std::min(m.h[k], 0.0) * r * r <= upper) {
+      act[static_cast<std::size_t>(na++)] = k;
+    }
+  }
+  auto value = [&](double x) {
+    double v = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < na; ++i) {
+      const std::size_t k = act[static_cast<std::size_t>(i)];
+      v = std::min(v, m.d[k] + x * (m.g[k] + 0.5 * m.h[k] * x));
+    }
+    return v;
+  };
+  double best_x = 0.0, best_v = m.f;
+  auto consider = [&](double x) {
+    if (!(x >= lo && x <= hi)) return;
+    const double v = value(x);
+    if (v > best_v || (v == best_v && std::abs(x) < std::abs(best_x))) {
+      best_v = v;
+      best_x = x;
+    }
+  };
+  consider(lo);
+  consider(hi);
+  for (int i = 0; i < na; ++i) {
+    const std::size_t k = act[static_cast<std::size_t>(i)];
+    if (m.h[k] < 0.0) consider(-m.g[k] / m.h[k]);
+    for (int i2 = i + 1; i2 < na; ++i2) {
+      const std::size_t k2 = act[static_cast<std::size_t>(i2)];
+      // (d_k - d_k2) + (g_k - g_k2) x + (h_k - h_k2) x^2 / 2 = 0
+      const double a2 = 0.5 * (m.h[k] - m.h[k2]), a1 = m.g[k] - m.g[k2], a0 = m.d[k] - m.d[k2];
+      if (std::abs(a2) * r <= 1e-12 * std::abs(a1)) {
+        if (a1 != 0.0) consider(-a0 / a1);
+        continue;
+      }
+      const double disc = a1 * a1 - 4.0 * a2 * a0;
+      if (disc < 0.0) continue;
+      const double qq = -0.5 * (a1 + std::copysign(std::sqrt(disc), a1));
+      consider(qq / a2);
+      if (qq != 0.0) consider(a0 / qq);
+    }
+  }
+  model_value = best_v;
+  return best_x;
+}
+
+// Local maximiser of the limit distance of the arm-angle dependent joints on the arc `arc` (the
+// whole circle when `full`), climbing from `start` (on the arc): a trust-region iteration on the
+// closed-form second-order model of every joint. Quadratic convergence at a smooth maximum and at
+// a kink (two joints equally near their limits); a start at the maximiser costs two evaluations.
+template <class P>
+DistanceModel local_maximise_limit_distance(const Config& cfg, const P& par,
+                                            const ArmAngleInterval& arc, bool full, double start,
+                                            const Joints* q_start, double& psi_out) {
+  const double base = full ? start : arc.lo_rad;
+  const double width = arc.width_rad();
+  double t = full ? 0.0 : offset_on_arc(arc, start);
+  DistanceModel m;
+  distance_model(cfg, par, base + t, m, q_start);
+  double radius = 0.1;
+  for (int it = 0; it < 100; ++it) {
+    const double lo = full ? -radius : std::max(-radius, -t);
+    const double hi = full ? radius : std::min(radius, width - t);
+    double predicted = 0.0;
+    const double x = model_step(m, lo, hi, predicted);
+    const double gain = predicted - m.f;
+    if (!(gain > 0.0) || std::abs(x) < 1e-12) break;
+    // Below this the distance values cannot tell better from worse (at a flat maximum a step of
+    // 1e-7 rad gains 1e-16): there the model, from exact derivatives, decides, as long as the
+    // value does not drop beyond rounding.
+    constexpr double kNoise_rad = 1e-14;
+    const bool model_decides = gain <= kNoise_rad;
+    auto better = [&](double f_new) {
+      return f_new > m.f || (model_decides && f_new >= m.f - kNoise_rad);
+    };
+    if (std::abs(x) < 1e-7) {
+      // Converging (quadratically): the step after this one would be of order x^2, below
+      // rounding. Take it with the joints alone (no derivatives).
+      double s, c;
+      fast_sincos(base + t + x, s, c);
+      Joints q;
+      const Status st = joints_at(par, s, c, q);
+      if (better(psi_joint_limit_distance(cfg, q))) {
+        t += x;
+        m.q = q;
+        m.status = st;
+      }
+      break;
+    }
+    DistanceModel next;
+    distance_model(cfg, par, base + t + x, next);
+    const double actual = next.f - m.f;
+    if (better(next.f)) {
+      t += x;
+      m = next;
+      if (std::abs(x) < 1e-9) break;  // the next step is of order x^2
+      if (actual > 0.75 * gain && std::abs(x) > 0.5 * radius) radius *= 2.0;
+      if (!model_decides && actual < 0.25 * gain) radius = 0.5 * std::abs(x);
+    } else {
+      radius = 0.25 * std::abs(x);
+      if (radius < 1e-12) break;
+    }
+  }
+  psi_out = wrap_angle_rad(base + t);
+  return m;
+}
+
+// The arc of arm angles around a seed at which every joint is within its limits, up to the nearest
+// arm angle on either side at which some joint meets a limit: the seed's feasible arc, or a sub-arc
+// of it when such a root only touches a limit. The roots of the interval computation without its
+// sort and segment checks. False (use feasible_arm_angle_intervals) when a root is too close to
+// the seed to tell its sides apart.
+template <class P>
+bool hard_arc_around(const Config& cfg, const P& par, double seed, double seed_s, double seed_c,
+                     ArmAngleInterval& arc, bool& full) {
+  // Nearest root each way, as the rotation (c, s) from the seed to it, by pseudo-angle
+  // (Roots::pseudo_angle, 4 per turn).
+  double best_ccw = 5.0, best_cw = 5.0;
+  double ccw_c = 1.0, ccw_s = 0.0, cw_c = 1.0, cw_s = 0.0;
+  bool near_seed = false;
+  auto consider = [&](double rc0, double rs0) {
+    const double rc = seed_c * rc0 + seed_s * rs0;
+    const double rs = seed_c * rs0 - seed_s * rc0;
+    const double key = Roots::pseudo_angle(rc, rs);  // [-2, 2)
+    if (std::abs(key) < 1e-12) near_seed = true;
+    const double ccw = key > 0.0 ? key : key + 4.0;
+    const double cw = key < 0.0 ? -key : 4.0 - key;
+    if (ccw < best_ccw) {
+      best_ccw = ccw;
+      ccw_c = rc;
+      ccw_s = rs;
+    }
+    if (cw < best_cw) {
+      best_cw = cw;
+      cw_c = rc;
+      cw_s = rs;
+    }
+  };
+  // Roots of a sin + b cos + k = 0 (as Roots::add_equation); with a limit direction (cl, sl) of a
+  // tan-type joint only those where the joint points along it.
+  auto roots_of = [&](double a, double b, double k, const JointView* f, double cl, double sl) {
+    const double r2 = a * a + b * b;
+    if (!(r2 > 1e-28)) return;
+    const double disc = r2 - k * k;
+    if (disc < 0.0) return;
+    const double sq = std::sqrt(disc);
+    const double inv = 1.0 / r2;
+    auto keep = [&](double cc, double ss) {
+      return f == nullptr || lin3(f->num, ss, cc) * sl + lin3(f->den, ss, cc) * cl >= -1e-9;
+    };
+    const double c1 = (-k * b - sq * a) * inv, s1 = (-k * a + sq * b) * inv;
+    if (keep(c1, s1)) consider(c1, s1);
+    if (sq > 0.0) {
+      const double c2 = (-k * b + sq * a) * inv, s2 = (-k * a - sq * b) * inv;
+      if (keep(c2, s2)) consider(c2, s2);
+    }
+  };
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (j == 3) continue;
+    const JointView f = view(par, j);
+    const double lo = cfg.q_min_rad[j], hi = cfg.q_max_rad[j];
+    if (!(lo <= hi)) return false;
+    if (f.kind == JointFunctionKind::kTan) {
+      if (hi - lo >= kTwoPi) continue;
+      double shi, chi, slo, clo;
+      fast_sincos(hi, shi, chi);
+      if (lo == -hi) {
+        clo = chi;
+        slo = -shi;
+      } else {
+        fast_sincos(lo, slo, clo);
+      }
+      for (int side = 0; side < 2; ++side) {
+        const double cl = side == 0 ? clo : chi, sl = side == 0 ? slo : shi;
+        roots_of(f.num[0] * cl - f.den[0] * sl, f.num[1] * cl - f.den[1] * sl,
+                 f.num[2] * cl - f.den[2] * sl, &f, cl, sl);
+      }
+    } else if (f.kind == JointFunctionKind::kCos) {
+      const double tlo = f.sign > 0 ? std::max(lo, 0.0) : std::max(-hi, 0.0);
+      const double thi = f.sign > 0 ? std::min(hi, kPi) : std::min(-lo, kPi);
+      if (tlo > thi) return false;
+      if (thi < kPi) roots_of(f.arg[0], f.arg[1], f.arg[2] - fast_cos(thi), nullptr, 0.0, 0.0);
+      if (tlo > 0.0) roots_of(f.arg[0], f.arg[1], f.arg[2] - fast_cos(tlo), nullptr, 0.0, 0.0);
+    }
+  }
+  if (near_seed) return false;
+  full = best_ccw > 4.0;  // no root at all
+  if (full) {
+    arc = {-kPi, kPi};
+    return true;
+  }
+  double up = fast_atan2(ccw_s, ccw_c);  // arc lengths from the seed to the roots, in (0, 2 pi)
+  if (up <= 0.0) up += kTwoPi;
+  double down = fast_atan2(-cw_s, cw_c);
+  if (down <= 0.0) down += kTwoPi;
+  arc.lo_rad = wrap_angle_rad(seed - down);
+  arc.hi_rad = arc.lo_rad + std::min(down + up, kTwoPi);
+  return true;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -387,6 +1007,8 @@ const char* to_string(Status status) noexcept {
       return "singular";
     case Status::kNoFeasibleArmAngle:
       return "no_feasible_arm_angle";
+    case Status::kDiscontinuous:
+      return "discontinuous";
     case Status::kJointLimitViolated:
       return "joint_limit_violated";
   }
@@ -413,27 +1035,36 @@ double wrap_angle_rad(double angle_rad) noexcept {
 }
 
 Eigen::Isometry3d forward_kinematics(const Config& config, const Joints& q_rad) noexcept {
-  Eigen::Matrix3d r;
-  Eigen::Vector3d p;
-  chain(config, q_rad, 7, r, p);
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = r;
-  t.translation() = p;
+  const Frame f = chain<7>(config, q_rad);
+  Eigen::Isometry3d t;
+  double* m = t.matrix().data();  // column-major
+  m[0] = f.x.x;
+  m[1] = f.x.y;
+  m[2] = f.x.z;
+  m[3] = 0.0;
+  m[4] = f.y.x;
+  m[5] = f.y.y;
+  m[6] = f.y.z;
+  m[7] = 0.0;
+  m[8] = f.z.x;
+  m[9] = f.z.y;
+  m[10] = f.z.z;
+  m[11] = 0.0;
+  m[12] = f.p.x;
+  m[13] = f.p.y;
+  m[14] = f.p.z;
+  m[15] = 1.0;
   return t;
 }
 
 Eigen::Vector3d elbow_position_m(const Config& config, const Joints& q_rad) noexcept {
-  Eigen::Matrix3d r;
-  Eigen::Vector3d p;
-  chain(config, q_rad, 2, r, p);
-  return p + r.col(2) * config.d_se_m;
+  const Frame f = chain<2>(config, q_rad);
+  return to_eigen(f.p + config.d_se_m * f.z);
 }
 
 Eigen::Vector3d wrist_position_m(const Config& config, const Joints& q_rad) noexcept {
-  Eigen::Matrix3d r;
-  Eigen::Vector3d p;
-  chain(config, q_rad, 4, r, p);
-  return p + r.col(2) * config.d_ew_m;
+  const Frame f = chain<4>(config, q_rad);
+  return to_eigen(f.p + config.d_ew_m * f.z);
 }
 
 double JointFunction::value_rad(double sin_psi, double cos_psi) const noexcept {
@@ -448,123 +1079,221 @@ double JointFunction::value_rad(double sin_psi, double cos_psi) const noexcept {
   return constant_rad;
 }
 
-ArmAngleParametrisation parametrise(const Config& config, const Eigen::Isometry3d& flange_pose,
-                                    GlobalConfig gc) noexcept {
-  ArmAngleParametrisation par;
-  par.gc = gc;
-  const Eigen::Matrix3d r07 = flange_pose.linear();
-  const Eigen::Vector3d p = flange_pose.translation();
-  if (!gc_valid(gc) || !r07.allFinite() || !p.allFinite()) return par;  // kInvalidInput
+namespace {
+
+// The reference arm of the arm-angle parametrisation (see parametrise) into `fp`: validation,
+// elbow, reference shoulder, As and Bs; fp.status says whether the parametrisation exists. The
+// joint coefficient triples follow in complete_param.
+void build_reference(const Config& config, const Eigen::Isometry3d& flange_pose, GlobalConfig gc,
+                     FastParam& fp) {
+  fp.status = Status::kInvalidInput;
+  fp.gc = gc;
+  fp.l = 0.0;
+  // Isometry3d stores the 4x4 matrix column-major: columns x, y, z of R07, then the origin.
+  const double* m = flange_pose.matrix().data();
+  if (!gc_valid(gc)) return;
+  // Finite translation (0 * v is 0 for every finite v and NaN otherwise); the rotation is finite
+  // when it passes the orthonormality test below (which NaN and inf entries fail).
+  if (0.0 * m[12] + 0.0 * m[13] + 0.0 * m[14] != 0.0) return;
   if (!(config.d_se_m > 0.0 && config.d_ew_m > 0.0 && finite(config.d_se_m + config.d_ew_m) &&
         finite(config.d_bs_m) && finite(config.d_wf_m))) {
-    return par;
+    return;
   }
   {
-    const Eigen::Vector3d x = r07.col(0), y = r07.col(1), z = r07.col(2);
+    const V3 x7{m[0], m[1], m[2]}, y7{m[4], m[5], m[6]}, z7{m[8], m[9], m[10]};
     constexpr double kTol = 1e-6;
-    if (std::abs(x.squaredNorm() - 1.0) > kTol || std::abs(y.squaredNorm() - 1.0) > kTol ||
-        std::abs(z.squaredNorm() - 1.0) > kTol || std::abs(x.dot(y)) > kTol ||
-        std::abs(x.dot(z)) > kTol || std::abs(y.dot(z)) > kTol || x.cross(y).dot(z) < 0.0) {
-      return par;
+    if (!(std::abs(dot(x7, x7) - 1.0) <= kTol && std::abs(dot(y7, y7) - 1.0) <= kTol &&
+          std::abs(dot(z7, z7) - 1.0) <= kTol && std::abs(dot(x7, y7)) <= kTol &&
+          std::abs(dot(x7, z7)) <= kTol && std::abs(dot(y7, z7)) <= kTol &&
+          dot(cross(x7, y7), z7) >= 0.0)) {
+      return;
     }
   }
   const double dse = config.d_se_m;
   const double dew = config.d_ew_m;
-  const Eigen::Vector3d xsw =
-      p - r07.col(2) * config.d_wf_m - Eigen::Vector3d(0.0, 0.0, config.d_bs_m);
-  const double l2 = xsw.squaredNorm();
+  const V3 xsw{m[12] - m[8] * config.d_wf_m, m[13] - m[9] * config.d_wf_m,
+               m[14] - m[10] * config.d_wf_m - config.d_bs_m};
+  const double l2 = dot(xsw, xsw);
   const double l = std::sqrt(l2);
-  par.shoulder_wrist_m = l;
+  fp.l = l;
   if (l > dse + dew + kReachSlack_m) {
-    par.status = Status::kOutOfReach;
-    return par;
+    fp.status = Status::kOutOfReach;
+    return;
   }
   if (l < kShoulderWristMin_m) {
-    par.status = Status::kSingular;
-    return par;
+    fp.status = Status::kSingular;
+    return;
   }
   if (l < std::abs(dse - dew) - kReachSlack_m) {
-    par.status = Status::kOutOfReach;
-    return par;
+    fp.status = Status::kOutOfReach;
+    return;
   }
-  const double rxy = std::sqrt(xsw.x() * xsw.x() + xsw.y() * xsw.y());
+  const double rxy = std::sqrt(xsw.x * xsw.x + xsw.y * xsw.y);
   if (rxy < kAxisTolerance_m) {
-    par.status = Status::kSingular;
-    return par;
+    fp.status = Status::kSingular;
+    return;
   }
-  const double g2 = gc.gc2, g4 = gc.gc4, g6 = gc.gc6;
   // Elbow.
   const double c4 = std::clamp((l2 - dse * dse - dew * dew) / (2.0 * dse * dew), -1.0, 1.0);
-  const double s4 = g4 * std::sqrt(std::max(0.0, 1.0 - c4 * c4));
-  const double q4 = std::atan2(s4, c4);
+  const double s4 = gc.gc4 * std::sqrt(std::max(0.0, 1.0 - c4 * c4));
   // Reference arm (q3 = 0): q1o = azimuth of x_sw, q2o = polar angle of x_sw + elbow offset.
-  const double c1 = xsw.x() / rxy, s1 = xsw.y() / rxy;
-  const double ct = xsw.z() / l, st = rxy / l;
+  const double c1 = xsw.x / rxy, s1 = xsw.y / rxy;
+  const double ct = xsw.z / l, st = rxy / l;
   const double cb = (dse + dew * c4) / l, sb = dew * s4 / l;
   const double c2 = ct * cb - st * sb, s2 = st * cb + ct * sb;
-  Eigen::Matrix3d r03o;
-  r03o << c1 * c2, c1 * s2, s1,  //
-      s1 * c2, s1 * s2, -c1,     //
-      -s2, c2, 0.0;
-  const Eigen::Vector3d u = xsw / l;
-  // As = [u]x R03o, Bs = -[u]x^2 R03o = R03o - Cs, Cs = u u^T R03o, column by column.
-  Eigen::Matrix3d as, bs, cs;
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector3d rk = r03o.col(k);
-    as.col(k) = u.cross(rk);
-    cs.col(k) = u * u.dot(rk);
-    bs.col(k) = rk - cs.col(k);
+  // Columns of R03o = [[c1 c2, c1 s2, s1], [s1 c2, s1 s2, -c1], [-s2, c2, 0]].
+  const V3 r0{c1 * c2, s1 * c2, -s2}, r1{c1 * s2, s1 * s2, c2}, r2{s1, -c1, 0.0};
+  const V3 u{xsw.x / l, xsw.y / l, xsw.z / l};
+  fp.u = u;
+  // As = [u]x R03o, Cs = u u^T R03o, Bs = R03o - Cs (= -[u]x^2 R03o), column by column.
+  const double v0 = dot(u, r0), v1 = dot(u, r1), v2 = dot(u, r2);
+  fp.v = {v0, v1, v2};
+  {
+    const V3 a0 = cross(u, r0), a1 = cross(u, r1), a2 = cross(u, r2);
+    const V3 b0 = r0 - v0 * u, b1 = r1 - v1 * u, b2 = r2 - v2 * u;
+    fp.as = {a0.x, a0.y, a0.z, a1.x, a1.y, a1.z, a2.x, a2.y, a2.z};
+    fp.bs = {b0.x, b0.y, b0.z, b1.x, b1.y, b1.z, b2.x, b2.y, b2.z};
   }
-  // R47 = R34^T R03^T R07: entry (i, j) = (X R34.col(i)) . R07.col(j) for X in {As, Bs, Cs};
-  // R34 = [[c4, 0, -s4], [s4, 0, c4], [0, -1, 0]]. Only the entries the joints use.
-  struct WristEntries {
-    double e02, e12, e22, e20, e21;
-  };
-  auto wrist = [&](const Eigen::Matrix3d& x) {
-    const Eigen::Vector3d w0 = c4 * x.col(0) + s4 * x.col(1);
-    const Eigen::Vector3d w1 = -x.col(2);
-    const Eigen::Vector3d w2 = c4 * x.col(1) - s4 * x.col(0);
-    return WristEntries{w0.dot(r07.col(2)), w1.dot(r07.col(2)), w2.dot(r07.col(2)),
-                        w2.dot(r07.col(0)), w2.dot(r07.col(1))};
-  };
-  const WristEntries aw = wrist(as), bw = wrist(bs), cw = wrist(cs);
-  auto coef = [](const Eigen::Matrix3d& a, const Eigen::Matrix3d& b, const Eigen::Matrix3d& c,
-                 int i, int j, double sgn) {
-    return Eigen::Vector3d(sgn * a(i, j), sgn * b(i, j), sgn * c(i, j));
-  };
-  auto wcoef = [&](double WristEntries::*e, double sgn) {
-    return Eigen::Vector3d(sgn * (aw.*e), sgn * (bw.*e), sgn * (cw.*e));
-  };
-  auto& J = par.joint;
+  fp.sign = {static_cast<double>(gc.gc2), static_cast<double>(gc.gc6)};
+  fp.c4 = c4;
+  fp.s4 = s4;
+  fp.r0 = r0;
+  fp.r1 = r1;
+  fp.r2 = r2;
+  fp.r07 = m;
+  fp.q4 = fast_atan2(s4, c4);
+  fp.status = Status::kOk;
+}
+
+// The joint coefficient triples of a parametrisation from build_reference.
+void complete_param(FastParam& fp) {
+  const double* m = fp.r07;
+  const double g2 = fp.sign[0], g6 = fp.sign[1];
+  const double c4 = fp.c4, s4 = fp.s4;
+  const V3 u = fp.u, r0 = fp.r0, r1 = fp.r1, r2 = fp.r2;
+  const double v0 = fp.v[0], v1 = fp.v[1], v2 = fp.v[2];
+  const auto& as = fp.as;
+  const auto& bs = fp.bs;
   // R03 = [[c1c2c3 - s1s3, c1s2, c1c2s3 + s1c3], [s1c2c3 + c1s3, s1s2, s1c2s3 - c1c3],
   //        [-s2c3, c2, -s2s3]]
-  J[0].kind = JointFunctionKind::kTan;
-  J[0].num = coef(as, bs, cs, 1, 1, g2);
-  J[0].den = coef(as, bs, cs, 0, 1, g2);
-  J[1].kind = JointFunctionKind::kCos;
-  J[1].arg = coef(as, bs, cs, 2, 1, 1.0);
-  J[1].sign = gc.gc2;
-  J[2].kind = JointFunctionKind::kTan;
-  J[2].num = coef(as, bs, cs, 2, 2, -g2);
-  J[2].den = coef(as, bs, cs, 2, 0, -g2);
-  J[3].kind = JointFunctionKind::kConstant;
-  J[3].constant_rad = q4;
+  fp.num[0] = {g2 * as[4], g2 * bs[4], g2 * (v1 * u.y)};
+  fp.den[0] = {g2 * as[3], g2 * bs[3], g2 * (v1 * u.x)};
+  fp.arg[0] = {as[5], bs[5], v1 * u.z};
+  fp.num[1] = {-g2 * as[8], -g2 * bs[8], -g2 * (v2 * u.z)};
+  fp.den[1] = {-g2 * as[2], -g2 * bs[2], -g2 * (v0 * u.z)};
+  // R47 = R34^T R03^T R07: entry (i, j) = (X R34.col(i)) . R07.col(j) for X in {As, Bs, Cs};
+  // R34 = [[c4, 0, -s4], [s4, 0, c4], [0, -1, 0]]. With W = R03o R34 (columns w0, w1, w2):
+  // As entries (u x w_i) . r_j = w_i . (r_j x u), Cs entries (u . w_i)(u . r_j), Bs = W - Cs.
+  // Only the entries the joints use: (0,2), (1,2), (2,2), (2,0), (2,1).
   // R47 = [[c5c6c7 - s5s7, -c5c6s7 - s5c7, c5s6], [s5c6c7 + c5s7, -s5c6s7 + c5c7, s5s6],
   //        [-s6c7, s6s7, c6]]
-  J[4].kind = JointFunctionKind::kTan;
-  J[4].num = wcoef(&WristEntries::e12, g6);
-  J[4].den = wcoef(&WristEntries::e02, g6);
-  J[5].kind = JointFunctionKind::kCos;
-  J[5].arg = wcoef(&WristEntries::e22, 1.0);
-  J[5].sign = gc.gc6;
-  J[6].kind = JointFunctionKind::kTan;
-  J[6].num = wcoef(&WristEntries::e21, g6);
-  J[6].den = wcoef(&WristEntries::e20, -g6);
-  par.shoulder_a = as;
-  par.shoulder_b = bs;
-  par.shoulder_c = cs;
-  par.shoulder_wrist_unit = u;
-  par.status = Status::kOk;
+  // (Re-read from the pose rather than kept live through the shoulder part.)
+  const V3 x7{m[0], m[1], m[2]}, y7{m[4], m[5], m[6]}, z7{m[8], m[9], m[10]};
+  const V3 w0 = c4 * r0 + s4 * r1;
+  const V3 w2 = c4 * r1 - s4 * r0;
+  const double uw0 = c4 * v0 + s4 * v1, uw2 = c4 * v1 - s4 * v0;  // u . w1 = -v2 (w1 = -r2)
+  const double uz = dot(u, z7);
+  {
+    const V3 zu = cross(z7, u);
+    // joint 5: (s5 s6, c5 s6) = (e12, e02)
+    const double a02 = dot(w0, zu), a12 = -dot(r2, zu);
+    const double c02 = uw0 * uz, c12 = -v2 * uz;
+    fp.num[2] = {g6 * a12, g6 * (-dot(r2, z7) - c12), g6 * c12};
+    fp.den[2] = {g6 * a02, g6 * (dot(w0, z7) - c02), g6 * c02};
+  }
+  {
+    const V3 m2 = cross(u, w2);
+    const double ux = dot(u, x7), uy = dot(u, y7);
+    const double c22 = uw2 * uz, c20 = uw2 * ux, c21 = uw2 * uy;
+    // joint 6: c6 = e22; joint 7: (s6 s7, -s6 c7) = (e21, e20)
+    fp.arg[1] = {dot(m2, z7), dot(w2, z7) - c22, c22};
+    fp.num[3] = {g6 * dot(m2, y7), g6 * (dot(w2, y7) - c21), g6 * c21};
+    fp.den[3] = {-g6 * dot(m2, x7), -g6 * (dot(w2, x7) - c20), -g6 * c20};
+  }
+}
+
+void build_param(const Config& config, const Eigen::Isometry3d& flange_pose, GlobalConfig gc,
+                 FastParam& fp) {
+  build_reference(config, flange_pose, gc, fp);
+  if (fp.status == Status::kOk) complete_param(fp);
+}
+
+// The joints at the arm angle with sine s and cosine c straight from the reference (as
+// joints_at, without the coefficient triples): R03 = As s + Bs c + u v^T column by column, then
+// the entries of R47 = R34^T R03^T R07 the wrist joints use.
+Status joints_at_direct(const FastParam& fp, double s, double c, Joints& q) {
+  const auto& as = fp.as;
+  const auto& bs = fp.bs;
+  const V3 u = fp.u;
+  auto col = [&](std::size_t k) {
+    const double v = fp.v[k];
+    return V3{as[3 * k] * s + bs[3 * k] * c + v * u.x, as[3 * k + 1] * s + bs[3 * k + 1] * c + v * u.y,
+              as[3 * k + 2] * s + bs[3 * k + 2] * c + v * u.z};
+  };
+  const V3 k0 = col(0), k1 = col(1), k2 = col(2);
+  const double g2 = fp.sign[0], g6 = fp.sign[1];
+  const double n1 = g2 * k1.y, d1 = g2 * k1.x;
+  const double abs_s2 = std::sqrt(n1 * n1 + d1 * d1);
+  q[0] = fast_atan2(n1, d1);
+  q[1] = fast_atan2(g2 * abs_s2, k1.z);
+  q[2] = fast_atan2(-g2 * k2.z, -g2 * k0.z);
+  q[3] = fp.q4;
+  const double* m = fp.r07;
+  const V3 x7{m[0], m[1], m[2]}, y7{m[4], m[5], m[6]}, z7{m[8], m[9], m[10]};
+  const V3 w0 = fp.c4 * k0 + fp.s4 * k1;  // columns of R04 = R03 R34 (w1 = -k2)
+  const V3 w2 = fp.c4 * k1 - fp.s4 * k0;
+  const double n5 = -g6 * dot(k2, z7), d5 = g6 * dot(w0, z7);
+  const double abs_s6 = std::sqrt(n5 * n5 + d5 * d5);
+  q[4] = fast_atan2(n5, d5);
+  q[5] = fast_atan2(g6 * abs_s6, dot(w2, z7));
+  q[6] = fast_atan2(g6 * dot(w2, y7), -g6 * dot(w2, x7));
+  return (abs_s2 < kSingularSinTolerance || abs_s6 < kSingularSinTolerance) ? Status::kSingular
+                                                                            : Status::kOk;
+}
+
+inline Eigen::Vector3d to_vec(const std::array<double, 3>& k) { return Eigen::Vector3d(k[0], k[1], k[2]); }
+
+// The public parametrisation of a FastParam.
+void expand(const FastParam& fp, ArmAngleParametrisation& par) {
+  par.status = fp.status;
+  par.gc = fp.gc;
+  par.shoulder_wrist_m = fp.l;
+  if (fp.status != Status::kOk) return;
+  auto& J = par.joint;
+  for (int t = 0; t < 4; ++t) {
+    JointFunction& f = J[static_cast<std::size_t>(2 * t)];
+    f.kind = JointFunctionKind::kTan;
+    f.num = to_vec(fp.num[static_cast<std::size_t>(t)]);
+    f.den = to_vec(fp.den[static_cast<std::size_t>(t)]);
+  }
+  for (int k = 0; k < 2; ++k) {
+    JointFunction& f = J[static_cast<std::size_t>(4 * k + 1)];
+    f.kind = JointFunctionKind::kCos;
+    f.arg = to_vec(fp.arg[static_cast<std::size_t>(k)]);
+    f.sign = k == 0 ? fp.gc.gc2 : fp.gc.gc6;
+  }
+  J[3].kind = JointFunctionKind::kConstant;
+  J[3].constant_rad = fp.q4;
+  std::copy(fp.as.begin(), fp.as.end(), par.shoulder_a.data());
+  std::copy(fp.bs.begin(), fp.bs.end(), par.shoulder_b.data());
+  double* c = par.shoulder_c.data();
+  for (int k = 0; k < 3; ++k) {
+    const double vk = fp.v[static_cast<std::size_t>(k)];
+    c[3 * k] = vk * fp.u.x;
+    c[3 * k + 1] = vk * fp.u.y;
+    c[3 * k + 2] = vk * fp.u.z;
+  }
+  par.shoulder_wrist_unit = to_eigen(fp.u);
+}
+
+}  // namespace
+
+ArmAngleParametrisation parametrise(const Config& config, const Eigen::Isometry3d& flange_pose,
+                                    GlobalConfig gc) noexcept {
+  FastParam fp;
+  build_param(config, flange_pose, gc, fp);
+  ArmAngleParametrisation par;
+  expand(fp, par);
   return par;
 }
 
@@ -576,26 +1305,9 @@ ArmAngleJoints joints_at_arm_angle(const ArmAngleParametrisation& par, double ps
     out.status = Status::kInvalidInput;
     return out;
   }
-  const double s = std::sin(psi_rad);
-  const double c = std::cos(psi_rad);
-  const auto& J = par.joint;
-  const double n1 = lin(J[0].num, s, c), d1 = lin(J[0].den, s, c);
-  const double n3 = lin(J[2].num, s, c), d3 = lin(J[2].den, s, c);
-  const double n5 = lin(J[4].num, s, c), d5 = lin(J[4].den, s, c);
-  const double n7 = lin(J[6].num, s, c), d7 = lin(J[6].den, s, c);
-  const double abs_s2 = std::sqrt(n1 * n1 + d1 * d1);
-  const double abs_s6 = std::sqrt(n5 * n5 + d5 * d5);
-  Joints& q = out.q_rad;
-  q[0] = std::atan2(n1, d1);
-  q[1] = std::atan2(J[1].sign * abs_s2, lin(J[1].arg, s, c));
-  q[2] = std::atan2(n3, d3);
-  q[3] = J[3].constant_rad;
-  q[4] = std::atan2(n5, d5);
-  q[5] = std::atan2(J[5].sign * abs_s6, lin(J[5].arg, s, c));
-  q[6] = std::atan2(n7, d7);
-  out.status = (abs_s2 < kSingularSinTolerance || abs_s6 < kSingularSinTolerance)
-                   ? Status::kSingular
-                   : Status::kOk;
+  double s, c;
+  fast_sincos(psi_rad, s, c);
+  out.status = joints_at(par, s, c, out.q_rad);
   return out;
 }
 
@@ -610,22 +1322,30 @@ ArmAngleJoints ik_at_arm_angle(const Config& config, const Eigen::Isometry3d& fl
 }
 
 double closest_arm_angle_rad(const ArmAngleParametrisation& param, const Joints& q_rad) noexcept {
-  const Eigen::Matrix3d r03 = rotation_chain(q_rad, 3);
-  const double a = param.shoulder_a.cwiseProduct(r03).sum();
-  const double b = param.shoulder_b.cwiseProduct(r03).sum();
+  double a = 0.0, b = 0.0;
+  shoulder_projection(param, q_rad, a, b);
   return angle_of(b, a);
 }
 
-std::optional<double> arm_angle_towards_rad(const ArmAngleParametrisation& param,
-                                            const Eigen::Vector3d& direction) noexcept {
+namespace {
+template <class P>
+std::optional<double> towards(const P& param, const Eigen::Vector3d& direction) {
   if (param.status != Status::kOk || !direction.allFinite()) return std::nullopt;
   const double n = direction.norm();
   if (!(n > 0.0)) return std::nullopt;
   // Upper-arm direction R03(psi) y = As_y sin + Bs_y cos + Cs_y; As_y, Bs_y span the elbow circle.
-  const double a = param.shoulder_a.col(1).dot(direction) / n;
-  const double b = param.shoulder_b.col(1).dot(direction) / n;
+  const double* pa = shoulder_a_data(param) + 3;
+  const double* pb = shoulder_b_data(param) + 3;
+  const double a = (pa[0] * direction.x() + pa[1] * direction.y() + pa[2] * direction.z()) / n;
+  const double b = (pb[0] * direction.x() + pb[1] * direction.y() + pb[2] * direction.z()) / n;
   if (std::hypot(a, b) < 1e-9) return std::nullopt;
   return angle_of(b, a);
+}
+}  // namespace
+
+std::optional<double> arm_angle_towards_rad(const ArmAngleParametrisation& param,
+                                            const Eigen::Vector3d& direction) noexcept {
+  return towards(param, direction);
 }
 
 ArmAngle arm_angle(const Config& config, const Joints& q_rad) noexcept {
@@ -663,60 +1383,20 @@ std::optional<double> ArmAngleIntervals::nearest(double psi_rad) const noexcept 
   return psi;
 }
 
-ArmAngleIntervals feasible_arm_angle_intervals(const Config& config,
-                                               const ArmAngleParametrisation& param,
-                                               double margin_rad) noexcept {
+namespace {
+// feasible_arm_angle_intervals for the joints in joint_mask (bit j: joint j + 1) only.
+template <class P>
+ArmAngleIntervals compute_intervals(const Config& config, const P& param, double margin_rad,
+                                    unsigned joint_mask) {
   ArmAngleIntervals out;
   if (param.status != Status::kOk || !(margin_rad >= 0.0) || !finite(margin_rad)) return out;
-  const double q4 = param.joint[3].constant_rad;
+  const double q4 = elbow(param);
   if (!(q4 >= config.q_min_rad[3] && q4 <= config.q_max_rad[3])) return out;
 
   std::array<JointCheck, kMaxChecks> checks;
   int nchecks = 0;
   Roots roots;
-  for (int j = 0; j < kNumJoints; ++j) {
-    if (j == 3) continue;
-    const JointFunction& f = param.joint[static_cast<std::size_t>(j)];
-    const double lo = config.q_min_rad[j] + margin_rad;
-    const double hi = config.q_max_rad[j] - margin_rad;
-    if (!(lo <= hi)) return out;
-    const std::uint8_t who = static_cast<std::uint8_t>(1u << nchecks);
-    JointCheck& t = checks[static_cast<std::size_t>(nchecks)];
-    if (f.kind == JointFunctionKind::kTan) {
-      if (hi - lo >= kTwoPi) continue;  // no constraint
-      t.tan = true;
-      t.num = f.num;
-      t.den = f.den;
-      t.chi = std::cos(hi);
-      t.shi = std::sin(hi);
-      if (lo == -hi) {  // symmetric limits (the R800's): one sincos
-        t.clo = t.chi;
-        t.slo = -t.shi;
-      } else {
-        t.clo = std::cos(lo);
-        t.slo = std::sin(lo);
-      }
-      t.wide = hi - lo > kPi;
-      ++nchecks;
-      // q = lambda (or lambda + pi)  <=>  num cos(lambda) - den sin(lambda) = 0.
-      const Eigen::Vector3d e_lo = f.num * t.clo - f.den * t.slo;
-      const Eigen::Vector3d e_hi = f.num * t.chi - f.den * t.shi;
-      roots.add_equation(e_lo[0], e_lo[1], e_lo[2], who, &t, t.clo, t.slo);
-      roots.add_equation(e_hi[0], e_hi[1], e_hi[2], who, &t, t.chi, t.shi);
-    } else if (f.kind == JointFunctionKind::kCos) {
-      // q = sign * acos(f) in [lo, hi]  <=>  acos(f) in [tlo, thi]  <=>  f in [cos thi, cos tlo].
-      const double tlo = f.sign > 0 ? std::max(lo, 0.0) : std::max(-hi, 0.0);
-      const double thi = f.sign > 0 ? std::min(hi, kPi) : std::min(-lo, kPi);
-      if (tlo > thi) return out;
-      t.tan = false;
-      t.num = f.arg;
-      t.fmin = thi >= kPi ? -std::numeric_limits<double>::infinity() : std::cos(thi);
-      t.fmax = tlo <= 0.0 ? std::numeric_limits<double>::infinity() : std::cos(tlo);
-      ++nchecks;
-      if (finite(t.fmin)) roots.add_equation(f.arg[0], f.arg[1], f.arg[2] - t.fmin, who, nullptr, 0, 0);
-      if (finite(t.fmax)) roots.add_equation(f.arg[0], f.arg[1], f.arg[2] - t.fmax, who, nullptr, 0, 0);
-    }
-  }
+  if (!limit_roots(config, param, margin_rad, checks, nchecks, roots, joint_mask)) return out;
   auto all_ok = [&](double s, double c) {
     for (int i = 0; i < nchecks; ++i) {
       if (!checks[static_cast<std::size_t>(i)].ok(s, c)) return false;
@@ -808,6 +1488,13 @@ ArmAngleIntervals feasible_arm_angle_intervals(const Config& config,
   }
   return out;
 }
+}  // namespace
+
+ArmAngleIntervals feasible_arm_angle_intervals(const Config& config,
+                                               const ArmAngleParametrisation& param,
+                                               double margin_rad) noexcept {
+  return compute_intervals(config, param, margin_rad, 0x7fu);
+}
 
 double limit_distance_rad(const Config& config, const Joints& q_rad) noexcept {
   return std::min((q_rad - config.q_min_rad).minCoeff(), (config.q_max_rad - q_rad).minCoeff());
@@ -822,6 +1509,134 @@ bool within_limits(const Config& config, const Joints& q_rad, double margin_rad)
   return true;
 }
 
+namespace {
+
+// solve, once the seed (if any) is not kept as it is: the interval-based part of the policy. Sets
+// psi and the joints j there, or a refusal in res.status. `seed_feasible`: the seed keeps every
+// joint within its hard limits, with joints *seed_q (only evaluated when !wants_move).
+void solve_off_seed(const Config& config, const FastParam& par, const SolveOptions& options,
+                    const std::optional<double>& seed, double seed_s, double seed_c,
+                    const std::optional<double>& pref, double max_step, bool wants_move,
+                    bool seed_feasible, const Joints* seed_q, double& psi, ArmAngleJoints& j,
+                    SolveResult& res) {
+  const double margin = config.limit_margin_rad;
+  j.status = Status::kInvalidInput;  // joints not evaluated at psi yet
+  if (!seed) {
+    const ArmAngleIntervals hard = compute_intervals(config, par, 0.0, 0x7fu);
+    if (hard.empty()) {
+      res.status = Status::kNoFeasibleArmAngle;
+      return;
+    }
+    std::optional<double> pick;
+    if (pref) pick = compute_intervals(config, par, margin, 0x7fu).nearest(*pref);
+    if (!pick) pick = maximise_limit_distance(config, par, hard).psi;
+    psi = *pick;
+  } else {
+    std::optional<ArmAngleIntervals> soft;  // margin arcs (all of them), once computed
+    ArmAngleIntervals soft_in_arc;          // margin arcs on the hard arc of the seed
+    ArmAngleInterval hard_arc{};
+    bool have_hard_arc = false, hard_arc_full = false;
+    double start = *seed;  // the seed, or the nearest feasible arm angle to it
+    bool seed_in_margin = false;
+    if (wants_move) {
+      soft = compute_intervals(config, par, margin, 0x7fu);
+      seed_in_margin = soft->contains(*seed);
+    }
+    if (seed_in_margin) {
+      soft_in_arc = *soft;
+    } else {
+      if (seed_feasible &&
+          hard_arc_around(config, par, *seed, seed_s, seed_c, hard_arc, hard_arc_full)) {
+        // The seed is on a feasible arc (bounded by the limit roots nearest to it, without the
+        // interval computation) but short of the margin. If no arm angle at all meets the
+        // margin, the policy is the local maximiser of the limit distance from the seed: climb
+        // there, then certify that the margin is unattainable from the joints limiting the
+        // maximum alone (the arm angles keeping those in their margin are a superset of the
+        // margin set), and only when that fails from all joints.
+        double psi_max = 0.0;
+        const DistanceModel m =
+            local_maximise_limit_distance(config, par, hard_arc, hard_arc_full, *seed, seed_q, psi_max);
+        unsigned active = 0;  // bit j: joint j + 1
+        for (std::size_t k = 0; k < kPsiJoints.size(); ++k) {
+          if (m.d[k] <= m.f + 1e-6) active |= 1u << kPsiJoints[k];
+        }
+        bool unattainable = compute_intervals(config, par, margin, active).empty();
+        if (!unattainable) {
+          soft = compute_intervals(config, par, margin, 0x7fu);
+          unattainable = soft->empty();
+        }
+        if (unattainable) {
+          psi = psi_max;
+          j.status = m.status;
+          j.q_rad = m.q;
+          return;
+        }
+      }
+      const ArmAngleIntervals hard = compute_intervals(config, par, 0.0, 0x7fu);
+      if (hard.empty()) {
+        res.status = Status::kNoFeasibleArmAngle;
+        return;
+      }
+      int arc = 0;
+      nearest_point(hard, *seed, start, arc);
+      // The seed's own arc has vanished and the nearest one is a jump away: another branch, with
+      // no continuous path to it for this target. Refuse rather than command the jump.
+      if (std::abs(wrap_angle_rad(start - *seed)) > options.max_arm_angle_jump_rad) {
+        res.status = Status::kDiscontinuous;
+        return;
+      }
+      hard_arc = hard.interval[static_cast<std::size_t>(arc)];
+      hard_arc_full = hard_arc.width_rad() >= kTwoPi;
+      have_hard_arc = true;
+      if (!soft) soft = compute_intervals(config, par, margin, 0x7fu);
+      for (int i = 0; i < soft->count; ++i) {
+        const ArmAngleInterval& sv = soft->interval[static_cast<std::size_t>(i)];
+        if (hard.full_circle || hard_arc.contains(sv.lo_rad + 0.5 * sv.width_rad())) {
+          soft_in_arc.interval[static_cast<std::size_t>(soft_in_arc.count++)] = sv;
+        }
+      }
+      soft_in_arc.full_circle = soft->full_circle;
+    }
+    if (!soft_in_arc.empty()) {
+      double base = 0.0;
+      int ja = 0;
+      nearest_point(soft_in_arc, start, base, ja);
+      psi = base;
+      if (pref && max_step > 0.0) {
+        // Towards the point of the margin arc nearest to pref, along that arc.
+        const ArmAngleInterval jv = soft_in_arc.interval[static_cast<std::size_t>(ja)];
+        double delta;
+        if (soft_in_arc.full_circle) {
+          delta = wrap_angle_rad(*pref - base);
+        } else {
+          ArmAngleIntervals one;
+          one.count = 1;
+          one.interval[0] = jv;
+          delta = offset_on_arc(jv, *one.nearest(*pref)) - offset_on_arc(jv, base);
+        }
+        psi = wrap_angle_rad(base + std::clamp(delta, -max_step, max_step));
+      }
+    } else if (have_hard_arc) {
+      // Margin unattainable on the seed's arc: climb to the local maximiser of the limit distance
+      // from the seed (a seed at last cycle's maximiser stays on it; no global search, which could
+      // jump to another maximum of the arc).
+      const DistanceModel m =
+          local_maximise_limit_distance(config, par, hard_arc, hard_arc_full, start, nullptr, psi);
+      j.status = m.status;
+      j.q_rad = m.q;
+    } else {
+      psi = *seed;  // the seed met the margin but no margin arc was found: rounding; keep it
+    }
+  }
+  if (j.status == Status::kInvalidInput) {
+    double s, c;
+    fast_sincos(psi, s, c);
+    j.status = joints_at(par, s, c, j.q_rad);
+  }
+}
+
+}  // namespace
+
 SolveResult solve(const Config& config, const Eigen::Isometry3d& flange_pose,
                   const SolveOptions& options) noexcept {
   SolveResult res;
@@ -835,151 +1650,122 @@ SolveResult solve(const Config& config, const Eigen::Isometry3d& flange_pose,
   const double margin = config.limit_margin_rad;
   if (!(margin >= 0.0) || !finite(margin) || !finite(options.max_arm_angle_step_rad)) return res;
 
-  const ArmAngleParametrisation par = parametrise(config, flange_pose, gc);
-  if (par.status != Status::kOk) {
-    res.status = par.status;
+  FastParam fp;
+  build_reference(config, flange_pose, gc, fp);
+  if (fp.status != Status::kOk) {
+    res.status = fp.status;
     return res;
   }
-  const double q4 = par.joint[3].constant_rad;
-  if (!(q4 >= config.q_min_rad[3] && q4 <= config.q_max_rad[3])) {
+  if (!(fp.q4 >= config.q_min_rad[3] && fp.q4 <= config.q_max_rad[3])) {
     res.status = Status::kNoFeasibleArmAngle;
     return res;
   }
 
-  // Continuity seed.
+  // Continuity seed, with its sine and cosine.
   std::optional<double> seed;
+  double seed_s = 0.0, seed_c = 1.0;
   if (options.previous_joints_rad) {
     if (!options.previous_joints_rad->allFinite()) return res;
-    seed = closest_arm_angle_rad(par, *options.previous_joints_rad);
+    double a = 0.0, b = 0.0;
+    shoulder_projection(fp, *options.previous_joints_rad, a, b);
+    seed = angle_of(b, a);
+    const double r = std::sqrt(a * a + b * b);
+    if (r > 1e-150 && r < 1e150) {
+      seed_s = a / r;
+      seed_c = b / r;
+    } else {
+      fast_sincos(*seed, seed_s, seed_c);
+    }
   } else if (options.previous_arm_angle_rad) {
     if (!finite(*options.previous_arm_angle_rad)) return res;
     seed = wrap_angle_rad(*options.previous_arm_angle_rad);
+    fast_sincos(*seed, seed_s, seed_c);
   }
   // Preference.
   std::optional<double> pref;
-  if (options.preferred_elbow_direction) {
-    pref = arm_angle_towards_rad(par, *options.preferred_elbow_direction);
-  }
+  if (options.preferred_elbow_direction) pref = towards(fp, *options.preferred_elbow_direction);
   if (!pref && options.preferred_arm_angle_rad && finite(*options.preferred_arm_angle_rad)) {
     pref = wrap_angle_rad(*options.preferred_arm_angle_rad);
   }
   const double max_step = std::max(0.0, options.max_arm_angle_step_rad);
+  const bool wants_move = seed && pref && max_step > 0.0 && wrap_angle_rad(*pref - *seed) != 0.0;
 
   double psi = 0.0;
-  std::optional<Joints> q_at_psi;  // joints already evaluated at psi
-  if (seed) {
-    const bool wants_move = pref && max_step > 0.0 && wrap_angle_rad(*pref - *seed) != 0.0;
-    bool seed_in_margin = false;
-    ArmAngleIntervals soft_in_arc;  // margin arcs on the hard arc of the seed
-    if (!wants_move) {
-      const ArmAngleJoints at_seed = joints_at_arm_angle(par, *seed);
-      seed_in_margin = at_seed.status == Status::kOk &&
-                       psi_joint_limit_distance(config, at_seed.q_rad) >= margin;
-      if (seed_in_margin) q_at_psi = at_seed.q_rad;  // fast path: the seed keeps the margin
-    } else {
-      soft_in_arc = feasible_arm_angle_intervals(config, par, margin);
-      seed_in_margin = soft_in_arc.contains(*seed);
-    }
-    if (q_at_psi) {
-      psi = *seed;
-    } else {
-      ArmAngleInterval hard_arc{};
-      bool have_hard_arc = false;
-      double start = *seed;
-      if (!seed_in_margin) {
-        soft_in_arc = ArmAngleIntervals{};
-        const ArmAngleIntervals hard = feasible_arm_angle_intervals(config, par, 0.0);
-        if (hard.empty()) {
-          res.status = Status::kNoFeasibleArmAngle;
+  ArmAngleJoints j;  // the joints at psi once known (status kInvalidInput until then)
+  bool seed_in_margin = false;
+  bool seed_feasible = false;  // the seed keeps every joint within its hard limits
+  if (seed && !wants_move) {
+    const Status st = joints_at_direct(fp, seed_s, seed_c, j.q_rad);
+    const double dist = psi_joint_limit_distance(config, j.q_rad);
+    seed_feasible = st == Status::kOk && dist >= 0.0;
+    seed_in_margin = st == Status::kOk && dist >= margin;
+    if (seed_in_margin) {
+      // Fast path: the seed keeps the margin. Every joint is within its limits (joint 4 was
+      // checked above), so no boundary rounding; only the joint-space continuity check is left.
+      const Joints& q = j.q_rad;
+      if (options.previous_joints_rad) {
+        const Joints& prev = *options.previous_joints_rad;
+        double jump = 0.0;
+        for (int i = 0; i < kNumJoints; ++i) jump = std::max(jump, std::abs(q[i] - prev[i]));
+        if (jump > options.max_joint_jump_rad) {
+          res.status = Status::kDiscontinuous;
           return res;
         }
-        int arc = 0;
-        nearest_point(hard, *seed, start, arc);
-        hard_arc = hard.interval[static_cast<std::size_t>(arc)];
-        have_hard_arc = true;
-        const ArmAngleIntervals soft = feasible_arm_angle_intervals(config, par, margin);
-        for (int i = 0; i < soft.count; ++i) {
-          const ArmAngleInterval& sv = soft.interval[static_cast<std::size_t>(i)];
-          if (hard.full_circle || hard_arc.contains(sv.lo_rad + 0.5 * sv.width_rad())) {
-            soft_in_arc.interval[static_cast<std::size_t>(soft_in_arc.count++)] = sv;
-          }
-        }
-        soft_in_arc.full_circle = soft.full_circle;
       }
-      if (!soft_in_arc.empty()) {
-        double base = 0.0;
-        int ja = 0;
-        nearest_point(soft_in_arc, start, base, ja);
-        psi = base;
-        if (pref && max_step > 0.0) {
-          // Towards the point of the margin arc nearest to pref, along that arc.
-          const ArmAngleInterval jv = soft_in_arc.interval[static_cast<std::size_t>(ja)];
-          double delta;
-          if (soft_in_arc.full_circle) {
-            delta = wrap_angle_rad(*pref - base);
-          } else {
-            ArmAngleIntervals one;
-            one.count = 1;
-            one.interval[0] = jv;
-            delta = offset_on_arc(jv, *one.nearest(*pref)) - offset_on_arc(jv, base);
-          }
-          psi = wrap_angle_rad(base + std::clamp(delta, -max_step, max_step));
-        }
-      } else if (have_hard_arc) {
-        ArmAngleIntervals one;
-        one.count = 1;
-        one.interval[0] = hard_arc;
-        one.full_circle = hard_arc.width_rad() >= kTwoPi;
-        psi = maximise_limit_distance(config, par, one).psi;
-      } else {
-        psi = *seed;  // the seed met the margin but no margin arc was found: rounding; keep it
-      }
-    }
-  } else {
-    const ArmAngleIntervals hard = feasible_arm_angle_intervals(config, par, 0.0);
-    if (hard.empty()) {
-      res.status = Status::kNoFeasibleArmAngle;
+      res.status = Status::kOk;
+      res.q_rad = q;
+      res.arm_angle_rad = *seed;
+      res.min_limit_distance_rad =
+          std::min(dist, std::min(q[3] - config.q_min_rad[3], config.q_max_rad[3] - q[3]));
+      res.margin_met = res.min_limit_distance_rad >= margin;
+      res.arm_angle_step_rad = 0.0;
       return res;
     }
-    std::optional<double> pick;
-    if (pref) pick = feasible_arm_angle_intervals(config, par, margin).nearest(*pref);
-    if (!pick) pick = maximise_limit_distance(config, par, hard).psi;
-    psi = *pick;
   }
-
-  ArmAngleJoints j;
-  if (q_at_psi) {
-    j.status = Status::kOk;
-    j.q_rad = *q_at_psi;
-  } else {
-    j = joints_at_arm_angle(par, psi);
+  if (j.status != Status::kOk) {
+    complete_param(fp);
+    const Joints seed_q = j.q_rad;
+    solve_off_seed(config, fp, options, seed, seed_s, seed_c, pref, max_step, wants_move,
+                   seed_feasible, seed_feasible ? &seed_q : nullptr, psi, j, res);
+    if (res.status != Status::kInvalidInput) return res;  // refused
   }
   if (j.status != Status::kOk) {
     res.status = j.status;
     return res;
   }
-  // Boundary rounding: clamp joints a hair outside a limit onto it; anything more is a refusal.
+  // One pass over the joints: boundary rounding (clamp joints a hair outside a limit onto it;
+  // anything more is a refusal), the limit distance, and the step from the previous joints.
+  const Joints* prev = options.previous_joints_rad ? &*options.previous_joints_rad : nullptr;
+  double dist = std::numeric_limits<double>::infinity(), jump = 0.0;
   for (int i = 0; i < kNumJoints; ++i) {
     double& qi = j.q_rad[i];
-    if (qi < config.q_min_rad[i]) {
-      if (qi < config.q_min_rad[i] - kLimitRoundingSlack_rad) {
+    const double lo = config.q_min_rad[i], hi = config.q_max_rad[i];
+    if (qi < lo) {
+      if (qi < lo - kLimitRoundingSlack_rad) {
         res.status = Status::kNoFeasibleArmAngle;
         return res;
       }
-      qi = config.q_min_rad[i];
-    } else if (qi > config.q_max_rad[i]) {
-      if (qi > config.q_max_rad[i] + kLimitRoundingSlack_rad) {
+      qi = lo;
+    } else if (qi > hi) {
+      if (qi > hi + kLimitRoundingSlack_rad) {
         res.status = Status::kNoFeasibleArmAngle;
         return res;
       }
-      qi = config.q_max_rad[i];
+      qi = hi;
     }
+    dist = std::min(dist, std::min(qi - lo, hi - qi));
+    if (prev) jump = std::max(jump, std::abs(qi - (*prev)[i]));
+  }
+  // Continuity in joint space too (near q2 or q6 = 0, A1/A3 or A5/A7 can spin for a small move).
+  if (jump > options.max_joint_jump_rad) {
+    res.status = Status::kDiscontinuous;
+    return res;
   }
   res.status = Status::kOk;
   res.q_rad = j.q_rad;
   res.arm_angle_rad = wrap_angle_rad(psi);
-  res.min_limit_distance_rad = limit_distance_rad(config, j.q_rad);
-  res.margin_met = res.min_limit_distance_rad >= margin;
+  res.min_limit_distance_rad = dist;
+  res.margin_met = dist >= margin;
   res.arm_angle_step_rad = seed ? wrap_angle_rad(psi - *seed) : 0.0;
   return res;
 }

@@ -601,8 +601,10 @@ TEST(Iiwa7Solve, KeepsTheLimitMarginWhenTheArmAngleAllowsIt) {
     ASSERT_EQ(r.status, Status::kOk);
     EXPECT_TRUE(r.margin_met);
     EXPECT_GE(psi_joint_distance(cfg, r.q_rad), psi_joint_distance(cfg, q) - 1e-9);
-    // Seeded anywhere on the hard arc of a margin arc: the result keeps the margin.
+    // Seeded anywhere on the hard arc of a margin arc: the result keeps the margin. (An arbitrary
+    // seed is not last cycle's answer, so the branch-switch guard is lifted for it.)
     o.previous_arm_angle_rad = upsi(rng);
+    o.max_arm_angle_jump_rad = 2 * kPi;
     r = k::solve(cfg, t, o);
     ASSERT_EQ(r.status, Status::kOk);
     const ArmAngleIntervals hard = k::feasible_arm_angle_intervals(cfg, par, 0.0);
@@ -762,6 +764,7 @@ TEST(Iiwa7Solve, PreferredArmAngleOutsideTheMarginStopsAtTheMarginBoundary) {
     o.previous_joints_rad = q0;
     o.preferred_arm_angle_rad = upsi(rng);
     o.max_arm_angle_step_rad = 10.0;  // unbounded step: go as far as allowed at once
+    o.max_joint_jump_rad = 10.0;      // ... which is a jump the continuity guard must allow here
     const SolveResult r = k::solve(cfg, t, o);
     ASSERT_EQ(r.status, Status::kOk);
     EXPECT_GE(psi_joint_distance(cfg, r.q_rad), cfg.limit_margin_rad - 1e-9);
@@ -854,6 +857,238 @@ TEST(Iiwa7Guard, InvalidInputHoldsThePreviousCommand) {
   EXPECT_TRUE(g.invalid_input);
   EXPECT_EQ(g.q_rad, prev);
   EXPECT_EQ(g.velocity_limited_mask, 0x7f);
+}
+
+TEST(Iiwa7Solve, WhenTheSeedsBranchEndsItRefusesAsDiscontinuousInsteadOfJumping) {
+  // Roll the flange about its own axis in 1 mrad steps until the arm runs out of roll: each call
+  // is seeded with the previous answer, so a branch switch would be a jump of radians.
+  const Config cfg;
+  Joints q0;
+  q0 << 0.2, 0.6, -0.3, 1.2, 0.4, -0.8, 2.6;
+  const Eigen::Isometry3d start = k::forward_kinematics(cfg, q0);
+  std::optional<SolveResult> prev;
+  int ok = 0, discontinuous = 0;
+  for (int step = 0; step < 7000; ++step) {
+    Eigen::Isometry3d t = start;
+    t.linear() = start.linear() * Eigen::AngleAxisd(1e-3 * step, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    SolveOptions o;
+    if (prev) {
+      o.previous_joints_rad = prev->q_rad;
+      o.gc = prev->gc;
+    } else {
+      o.previous_joints_rad = q0;
+    }
+    const SolveResult r = k::solve(cfg, t, o);
+    if (r.status == Status::kDiscontinuous) {
+      ++discontinuous;
+      continue;  // hold the last good answer, as a controller would
+    }
+    if (r.status != Status::kOk) continue;
+    if (prev) {
+      ASSERT_LE((r.q_rad - prev->q_rad).cwiseAbs().maxCoeff(), o.max_joint_jump_rad) << "step " << step;
+    }
+    prev = r;
+    ++ok;
+  }
+  EXPECT_GT(ok, 1000);
+  EXPECT_GT(discontinuous, 0);  // 7 rad of roll is more than A7 and the wrist can give
+}
+
+// ---- per-cycle fast paths (own trigonometry, direct evaluation at the seed, local refinement) --
+TEST(Iiwa7Fk, AgreesWithTheReferenceAtSpecialAndLargeJointAngles) {
+  // forward_kinematics uses its own sincos (libm beyond 1e5 rad): check it where range reduction
+  // is delicate, at multiples of pi/2, tiny and large angles, and at random angles of any size.
+  const Config cfg;
+  const double special[] = {0.0, -0.0, 1e-300, -1e-300, kPi / 4, kPi / 2, -kPi / 2, kPi, -kPi,
+                            3 * kPi / 2, 2 * kPi, 100 * kPi, -1000.5 * kPi, 1e4 + 0.3, -3e4,
+                            99999.9, 1e5, 2.5e5, -1e9};
+  std::mt19937_64 rng(12);
+  std::uniform_int_distribution<std::size_t> pick(0, std::size(special) - 1);
+  std::uniform_real_distribution<double> wide(-50.0, 50.0);
+  double worst = 0.0;
+  for (int n = 0; n < 20000; ++n) {
+    Joints q;
+    for (int i = 0; i < 7; ++i) q[i] = (n + i) % 3 == 0 ? special[pick(rng)] : wide(rng);
+    worst = std::max(worst, (k::forward_kinematics(cfg, q).matrix() - reference_fk(q)).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-13);
+}
+
+TEST(Iiwa7Ik, JointsAtArmAngleAgreeWithLibmOnTheJointFunctions) {
+  // joints_at_arm_angle uses its own atan2 and sincos: compare with std::atan2 / std::sin /
+  // std::cos on the same coefficient triples, over all quadrants of every joint.
+  const Config cfg;
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> upsi(-kPi, kPi);
+  double worst = 0.0;
+  int checked = 0;
+  for (int n = 0; n < 5000; ++n) {
+    const auto par = k::parametrise(cfg, random_pose(rng), random_gc(rng));
+    if (par.status != Status::kOk) continue;
+    for (int m = 0; m < 10; ++m) {
+      const double psi = upsi(rng);
+      const double s = std::sin(psi), c = std::cos(psi);
+      auto lin = [&](const Eigen::Vector3d& v) { return v[0] * s + v[1] * c + v[2]; };
+      Joints ref;
+      for (const int i : {0, 2, 4, 6}) ref[i] = std::atan2(lin(par.joint[i].num), lin(par.joint[i].den));
+      for (const int i : {1, 5}) {
+        const auto& t = par.joint[i - 1];
+        ref[i] = std::atan2(par.joint[i].sign * std::hypot(lin(t.num), lin(t.den)), lin(par.joint[i].arg));
+      }
+      ref[3] = par.joint[3].constant_rad;
+      const auto j = k::joints_at_arm_angle(par, psi);
+      for (int i = 0; i < 7; ++i) worst = std::max(worst, angular_distance(j.q_rad[i], ref[i]));
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 10000);
+  EXPECT_LT(worst, 1e-14);
+}
+
+// Smallest limit distance of the arm-angle dependent joints at psi (-1e9 when not evaluable).
+double psi_distance_at(const Config& cfg, const ArmAngleParametrisation& par, double psi) {
+  const auto j = k::joints_at_arm_angle(par, psi);
+  return j.status == Status::kOk ? psi_joint_distance(cfg, j.q_rad) : -1e9;
+}
+
+TEST(Iiwa7Solve, SeededWithItsOwnAnswerItKeepsItAsAFixedPoint) {
+  // The 1 kHz steady state: the seed is last cycle's answer for the same target. Margin met: the
+  // seed is returned. Margin unattainable: the local refinement settles at most a hair from the
+  // (sampled) global maximiser, never lower, and from then on returns exactly that.
+  const Config cfg;
+  std::mt19937_64 rng(96);
+  int met = 0, unattainable = 0;
+  double worst_met = 0.0, worst_refine = 0.0, worst_fixed = 0.0, worst_joints = 0.0;
+  for (int n = 0; n < 20000 && unattainable < 60; ++n) {
+    const Joints q = random_joints(rng, cfg);
+    if (singularity_distance(cfg, q) < 1e-3) continue;
+    const Eigen::Isometry3d t = k::forward_kinematics(cfg, q);
+    SolveOptions o;
+    o.gc = k::global_config(q);
+    const SolveResult r0 = k::solve(cfg, t, o);
+    if (r0.status != Status::kOk) continue;
+    o.previous_joints_rad = r0.q_rad;
+    o.previous_arm_angle_rad = r0.arm_angle_rad;
+    const SolveResult r1 = k::solve(cfg, t, o);
+    ASSERT_EQ(r1.status, Status::kOk) << n;
+    ASSERT_TRUE(k::within_limits(cfg, r1.q_rad)) << n;
+    EXPECT_LT(pose_error(k::forward_kinematics(cfg, r1.q_rad), t), 1e-9) << n;
+    // The joints are those of the parametrisation at the returned arm angle.
+    const auto par = k::parametrise(cfg, t, r1.gc);
+    worst_joints = std::max(worst_joints, (k::joints_at_arm_angle(par, r1.arm_angle_rad).q_rad - r1.q_rad)
+                                              .cwiseAbs().maxCoeff());
+    if (psi_joint_distance(cfg, r0.q_rad) >= cfg.limit_margin_rad) {
+      ++met;
+      worst_met = std::max(worst_met, (r1.q_rad - r0.q_rad).cwiseAbs().maxCoeff());
+      continue;
+    }
+    ++unattainable;
+    EXPECT_FALSE(r1.margin_met);
+    EXPECT_GE(psi_joint_distance(cfg, r1.q_rad), psi_joint_distance(cfg, r0.q_rad) - 1e-12) << n;
+    worst_refine = std::max(worst_refine, angular_distance(r1.arm_angle_rad, r0.arm_angle_rad));
+    o.previous_joints_rad = r1.q_rad;
+    o.previous_arm_angle_rad = r1.arm_angle_rad;
+    const SolveResult r2 = k::solve(cfg, t, o);
+    ASSERT_EQ(r2.status, Status::kOk) << n;
+    worst_fixed = std::max(worst_fixed, (r2.q_rad - r1.q_rad).cwiseAbs().maxCoeff());
+  }
+  std::printf("seeded steady state: %d margin met (worst change %.3g rad), %d unattainable (refined "
+              "by <= %.3g rad, then fixed to %.3g rad)\n", met, worst_met, unattainable, worst_refine,
+              worst_fixed);
+  EXPECT_GT(met, 1000);
+  EXPECT_EQ(unattainable, 60);
+  EXPECT_LT(worst_met, 1e-10);
+  EXPECT_LT(worst_refine, 1e-5);
+  EXPECT_LT(worst_fixed, 1e-9);
+  EXPECT_LT(worst_joints, 1e-12);
+}
+
+TEST(Iiwa7Solve, UnattainableMarginSeededClimbsToTheLocalMaximumOfItsOwnArc) {
+  // Seeded anywhere on a feasible arc that cannot meet the margin, the arm angle climbs to a local
+  // maximum of the smallest limit distance on that arc: never lower than at the seed, never onto
+  // another arc, and no neighbouring arm angle on the arc is better.
+  const Config cfg;
+  std::mt19937_64 rng(97);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int found = 0;
+  for (int n = 0; n < 200000 && found < 100; ++n) {
+    const Joints q = random_joints(rng, cfg);
+    if (singularity_distance(cfg, q) < 1e-3) continue;
+    const Eigen::Isometry3d t = k::forward_kinematics(cfg, q);
+    const GlobalConfig gc = k::global_config(q);
+    const auto par = k::parametrise(cfg, t, gc);
+    if (!k::feasible_arm_angle_intervals(cfg, par, cfg.limit_margin_rad).empty()) continue;
+    const ArmAngleIntervals hard = k::feasible_arm_angle_intervals(cfg, par, 0.0);
+    ASSERT_FALSE(hard.empty());
+    const auto& arc = hard.interval[static_cast<std::size_t>(n) % static_cast<std::size_t>(hard.count)];
+    const double seed = k::wrap_angle_rad(arc.lo_rad + (0.05 + 0.9 * u01(rng)) * arc.width_rad());
+    const double at_seed = psi_distance_at(cfg, par, seed);
+    if (at_seed <= 1e-9) continue;
+    ++found;
+    SolveOptions o;
+    o.gc = gc;
+    o.previous_arm_angle_rad = seed;
+    const SolveResult r = k::solve(cfg, t, o);
+    ASSERT_EQ(r.status, Status::kOk) << n;
+    EXPECT_FALSE(r.margin_met);
+    const double got = psi_joint_distance(cfg, r.q_rad);
+    EXPECT_GE(got, at_seed - 1e-12) << n;
+    EXPECT_TRUE(arc.contains(r.arm_angle_rad)) << n;
+    for (const double h : {1e-6, 1e-4, 1e-2}) {
+      for (const double psi : {r.arm_angle_rad - h, r.arm_angle_rad + h}) {
+        if (!arc.contains(psi)) continue;
+        EXPECT_LE(psi_distance_at(cfg, par, psi), got + 1e-12) << n << " h " << h;
+      }
+    }
+  }
+  EXPECT_EQ(found, 100);
+}
+
+TEST(Iiwa7Solve, UnattainableMarginTracksTheMaximumSmoothlyAlongAPath) {
+  // Small target steps with the margin unattainable: each cycle refines from the last answer, the
+  // arm angle moves by small steps and stays at a local maximum.
+  const Config cfg;
+  std::mt19937_64 rng(98);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  int paths = 0, steps = 0;
+  double worst_psi = 0.0, worst_gap = 0.0;
+  for (int n = 0; n < 200000 && paths < 20; ++n) {
+    const Joints q0 = random_joints(rng, cfg);
+    if (singularity_distance(cfg, q0) < 0.2) continue;
+    const Eigen::Isometry3d t0 = k::forward_kinematics(cfg, q0);
+    const GlobalConfig gc = k::global_config(q0);
+    if (!k::feasible_arm_angle_intervals(cfg, k::parametrise(cfg, t0, gc), cfg.limit_margin_rad).empty()) {
+      continue;
+    }
+    SolveOptions o;
+    o.gc = gc;
+    SolveResult prev = k::solve(cfg, t0, o);
+    if (prev.status != Status::kOk) continue;
+    ++paths;
+    const Eigen::Vector3d v = Eigen::Vector3d(nd(rng), nd(rng), nd(rng)).normalized() * 1e-5;
+    for (int s = 1; s <= 200; ++s) {
+      Eigen::Isometry3d t = t0;
+      t.translation() += s * v;
+      o.previous_joints_rad = prev.q_rad;
+      o.previous_arm_angle_rad = prev.arm_angle_rad;
+      const SolveResult r = k::solve(cfg, t, o);
+      if (r.status != Status::kOk || r.margin_met) break;
+      const auto par = k::parametrise(cfg, t, gc);
+      const double got = psi_joint_distance(cfg, r.q_rad);
+      for (const double psi : {r.arm_angle_rad - 1e-5, r.arm_angle_rad + 1e-5}) {
+        worst_gap = std::max(worst_gap, psi_distance_at(cfg, par, psi) - got);
+      }
+      worst_psi = std::max(worst_psi, angular_distance(r.arm_angle_rad, prev.arm_angle_rad));
+      prev = r;
+      ++steps;
+    }
+  }
+  std::printf("unattainable-margin paths: %d, %d steps, worst arm-angle step %.3g rad, worst local "
+              "gap %.3g rad\n", paths, steps, worst_psi, worst_gap);
+  EXPECT_EQ(paths, 20);
+  EXPECT_GT(steps, 2000);
+  EXPECT_LT(worst_psi, 1e-2);
+  EXPECT_LT(worst_gap, 1e-12);
 }
 
 }  // namespace

@@ -75,6 +75,8 @@ enum class Status : std::uint8_t {
                         ///< shoulder-wrist direction undefined), or q2 or q6 at 0 (axes aligned)
   kNoFeasibleArmAngle,  ///< reachable, but no arm angle keeps every joint within its limits
   kJointLimitViolated,  ///< the joints for the requested arm angle violate a position limit
+  kDiscontinuous,       ///< the continuous branch ended: the nearest solution is a jump away from
+                        ///< the previous one (SolveOptions::max_arm_angle_jump_rad / max_joint_jump_rad)
 };
 
 /// Human-readable name of a status ("ok", "out_of_reach", ...); never null.
@@ -243,6 +245,12 @@ struct SolveOptions {
   std::optional<Eigen::Vector3d> preferred_elbow_direction;
   /// With a previous arm angle, the most the arm angle moves towards the preferred one per call.
   double max_arm_angle_step_rad = 1e-3;
+  /// With a continuity seed outside every feasible arc (its own arc has ended): refuse
+  /// (kDiscontinuous) when the nearest feasible arm angle is further than this; that is a branch
+  /// switch. Moving along the seed's own arc is continuous and allowed.
+  double max_arm_angle_jump_rad = 0.2;
+  /// With previous joints: refuse (kDiscontinuous) rather than move any joint by more than this.
+  double max_joint_jump_rad = 0.5;
 };
 
 /// Outcome of `solve`.
