@@ -59,22 +59,22 @@ int main(int argc, char** argv) {
       {"straight in, tip at 135 mm depth (the paper's experiment A point)", {0, 0, 0.123, 0, 0, 0}},
       {"pivoted 20 deg / -15 deg, 100 mm deep", {20 * kDeg, -15 * kDeg, 0.10, 0, 0, 0}},
       {"wrist bent 60 deg pitch, 30 deg yaw, rolled 90 deg", {10 * kDeg, 5 * kDeg, 0.12, 90 * kDeg, 60 * kDeg, 30 * kDeg}},
-      {"rolled to -170 deg, pivoted 35 deg", {35 * kDeg, 0, 0.15, -170 * kDeg, -20 * kDeg, 10 * kDeg}},
+      {"rolled to -120 deg, pivoted 25 deg", {25 * kDeg, 0, 0.15, -120 * kDeg, -20 * kDeg, 10 * kDeg}},
       {"wrist centre 2 mm from the trocar (near rho = 0)", {0, 0, 0.002, 0, 0, 0}},
       {"wrist pitch 89.5 deg (near alpha = 90 deg)", {0, 0, 0.12, 0, 89.5 * kDeg, 0}},
   };
   int solved = 0;
-  std::optional<laprob::rcm::Solution> previous;
   for (const Target& t : targets) {
     const Eigen::Isometry3d target = laprob::vlri::forward_kinematics(cfg.instrument, t.q);
     const Eigen::Vector3d p = target.translation();
     fmt::print("target: {}\n  tip         ({:8.2f}, {:8.2f}, {:8.2f}) mm in the trocar frame\n", t.what,
                p.x() * 1e3, p.y() * 1e3, p.z() * 1e3);
     laprob::rcm::Solution s;
-    const laprob::rcm::Result r = laprob::rcm::tip_to_joints(cfg, target, previous, laprob::rcm::ArmPreference{}, s);
+    // Each target on its own (no previous cycle): the arm takes its most comfortable arm angle.
+    const laprob::rcm::Result r =
+        laprob::rcm::tip_to_joints(cfg, target, std::nullopt, laprob::rcm::ArmPreference{}, s);
     if (r.ok()) {
       print_solution(cfg, target, s);
-      previous = s;
       ++solved;
     } else {
       fmt::print("  refused     {}: {}\n", laprob::rcm::to_string(r.status),
