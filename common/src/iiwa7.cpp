@@ -53,7 +53,6 @@ constexpr double kTwoOverPi = 0.6366197723675814;
 // Cody-Waite pi/2 = kC1 + kC2 + kC3 (kC1, kC2 with 33 significant bits: k * kC1, k * kC2 exact).
 constexpr double kPio2C1 = 1.5707963267341256, kPio2C2 = 6.077100506303966e-11,
                  kPio2C3 = 2.0222662487959506e-21;
-constexpr double kRoundToInt = 6755399441055744.0;  // 1.5 * 2^52: (v + k) - k rounds v to an integer
 
 // Horner evaluation of sum_i k[i] x^i, fully unrolled.
 template <std::size_t N, std::size_t I = 0>
@@ -89,8 +88,9 @@ inline void fast_sincos(double x, double& s, double& c) {
     c = std::cos(x);
     return;
   }
-  const double kf = (x * kTwoOverPi + kRoundToInt) - kRoundToInt;  // nearest multiple of pi/2
-  const int k = static_cast<int>(kf);
+  const double v = x * kTwoOverPi;
+  const int k = static_cast<int>(v + (v >= 0.0 ? 0.5 : -0.5));  // nearest multiple of pi/2
+  const double kf = static_cast<double>(k);
   const double r = ((x - kf * kPio2C1) - kf * kPio2C2) - kf * kPio2C3;
   const double z = r * r;
   const double ps = horner(kSinP, z);
@@ -1187,7 +1187,6 @@ void complete_param(FastParam& fp) {
   // Only the entries the joints use: (0,2), (1,2), (2,2), (2,0), (2,1).
   // R47 = [[c5c6c7 - s5s7, -c5c6s7 - s5c7, c5s6], [s5c6c7 + c5s7, -s5c6s7 + c5c7, s5s6],
   //        [-s6c7, s6s7, c6]]
-  // (Re-read from the pose rather than kept live through the shoulder part.)
   const V3 x7{m[0], m[1], m[2]}, y7{m[4], m[5], m[6]}, z7{m[8], m[9], m[10]};
   const V3 w0 = c4 * r0 + s4 * r1;
   const V3 w2 = c4 * r1 - s4 * r0;

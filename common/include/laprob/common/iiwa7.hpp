@@ -268,10 +268,14 @@ struct SolveResult {
 /// stays on the feasible arc containing (else nearest to) the seed; keeps the seed if every joint
 /// is limit_margin_rad inside its limits, else moves to the nearest arm angle that is; moves
 /// towards the preferred arm angle by at most max_arm_angle_step_rad per call inside that margin
-/// arc; when no arm angle of the arc meets the margin, maximises the smallest distance to the
-/// limits on the arc. Without a seed: the margin-feasible arm angle nearest the preferred one, or
-/// (no preference, or margin unattainable) the arm angle maximising the smallest distance to the
-/// limits. Never returns kOk with joints outside the limits.
+/// arc; when no arm angle of the arc meets the margin, climbs from the seed to the local maximum
+/// of the smallest distance to the limits on the arc (a seed at last cycle's maximum stays on it;
+/// no jump to another maximum of the arc). Without a seed: the margin-feasible arm angle nearest
+/// the preferred one, or (no preference, or margin unattainable) the arm angle maximising the
+/// smallest distance to the limits. Never returns kOk with joints outside the limits.
+/// Per-cycle cost: a seed that keeps the margin is evaluated in closed form without the
+/// feasible-interval computation; only when it does not are the intervals (or, with the margin
+/// unattainable, the limit roots nearest to the seed) computed.
 SolveResult solve(const Config& config, const Eigen::Isometry3d& flange_pose,
                   const SolveOptions& options = {}) noexcept;
 
