@@ -4,7 +4,7 @@
 // protocol's budget, and the scenario's own claims (watchdog time, rejected injections, re-homing
 // after a restart, safe state after bus-off).
 //
-//   laprob_wrist_log_check decode LOG [--node N] [--dbc FILE]
+//   laprob_wrist_log_check decode LOG [--node N] [--dbc FILE] [--informational]
 //   laprob_wrist_log_check loss LOG [--node N] [--watchdog-ms MS] [--slack-ms MS]
 //   laprob_wrist_log_check inject-frames LOG [--node N]
 //   laprob_wrist_log_check injection LOG [--node N] [--min-rejects K] [--order-tolerance T]
@@ -52,6 +52,7 @@ struct Options {
   int order_tolerance = 0;
   double slack_ms = 3.0;
   double time_scale = 1.0;
+  bool informational = false;  ///< decode: report, never fail (scenarios that inject or drop frames)
 };
 
 [[noreturn]] void usage(const std::string& why) {
@@ -265,6 +266,12 @@ int decode(const Options& o, const hil::CanLog& log) {
   if (!(load_worst <= budget)) {
     std::printf("decode: FAIL: measured load %.2f %% above the budget %.2f %%\n", load_worst * 100.0, budget * 100.0);
     ok = false;
+  }
+  if (o.informational) {
+    std::printf("decode: %s (informational: this scenario injects frames or takes the bus away, errors are its "
+                "point; its own check follows)\n",
+                ok ? "no errors" : "errors as above");
+    return 0;
   }
   std::printf("decode: %s\n", ok ? "PASS: every frame decodes, zero errors, load within the budget" : "FAIL");
   return ok ? 0 : 1;
@@ -618,6 +625,7 @@ int main(int argc, char** argv) {
     else if (a == "--order-tolerance") o.order_tolerance = std::atoi(value().c_str());
     else if (a == "--slack-ms") o.slack_ms = std::atof(value().c_str());
     else if (a == "--time-scale") o.time_scale = std::atof(value().c_str());
+    else if (a == "--informational") o.informational = true;
     else usage("unknown option " + a);
   }
   if (o.node < 1 || o.node > 15) usage("--node must be 1..15");

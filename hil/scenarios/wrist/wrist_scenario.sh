@@ -19,7 +19,10 @@ out=${LAPROB_HIL_RESULTS:?run through run-in-uml or ctest (LAPROB_HIL_RESULTS)}
 mkdir -p "$out"
 markers=$out/markers
 rm -rf "$markers" && mkdir -p "$markers"
-rm -f /tmp/wrist-bus.log "$out"/{bus.log,node.log,client.log,client.csv,check.log,figures.txt,node.ready,dump.ready,inject.done,summary.txt,node.stats}
+# Scratch space: the guest's private tmpfs (run-in-uml mounts /dev/shm; its /tmp is the host's, on
+# hostfs, where every write is expensive); on the host $TMPDIR or /tmp.
+if [ -n "${LAPROB_HIL_GUEST:-}" ]; then scratch=/dev/shm; else scratch=${TMPDIR:-/tmp}; fi
+rm -f "$out"/{bus.log,node.log,client.log,client.csv,check.log,figures.txt,node.ready,dump.ready,inject.done,summary.txt,node.stats}
 
 case $spec in
   local:auto) spec="local:wrist-$scenario-$$" ;;
@@ -44,7 +47,7 @@ show() {
 # wall time: waits on the client's progress are multiplied by the time scale). The pause
 # is bash's own read timeout on a FIFO nobody writes to: no process per poll (that is expensive in
 # the UML guest, where every system call of every process goes through the guest kernel).
-pause_fifo=$(mktemp -u /tmp/wrist-pause.XXXXXX)
+pause_fifo=$(mktemp -u "$scratch/wrist-pause.XXXXXX")
 mkfifo "$pause_fifo" && exec {pause_fd}<>"$pause_fifo" && rm -f "$pause_fifo" || { echo "mkfifo $pause_fifo failed"; exit 2; }
 pause() { read -r -t "$1" -u "$pause_fd" _ || true; }
 wait_for() {
@@ -62,11 +65,12 @@ wait_for() {
   fail "timed out after ${limit} s waiting for $what"
 }
 # The bus log: inside the UML guest on its private tmpfs (writing 3,300 lines/s through hostfs
-# costs the guest dearly), copied to the results at the end; on the host straight into them.
+# costs the guest dearly, and a log written there was found cut short), copied to the results at
+# the end; on the host straight into them.
 buslog=$out/bus.log
 node_batch=()
 if [ -n "${LAPROB_HIL_GUEST:-}" ]; then
-  buslog=/tmp/wrist-bus.log
+  buslog=$scratch/wrist-bus-$$.log
   # One wake-up per node millisecond (10 ticks): the guest's timers wake a process about every
   # 1.2 ms at best anyway, and every wake-up costs system calls.
   node_batch=(--ticks-per-wake 10)
@@ -244,7 +248,11 @@ stop_all
 [ "$buslog" = "$out/bus.log" ] || cp "$buslog" "$out/bus.log"
 echo "bus log: $(wc -l < "$out/bus.log") frames"
 check() { "$check_bin" "$@" "${timing[@]}" 2>&1 | tee -a "$out/check.log"; return "${PIPESTATUS[0]}"; }
-check decode "$out/bus.log" --node 1 --dbc "$dbc" || [ "$scenario" != normal ] || fail "the bus log does not decode cleanly"
+if [ "$scenario" = normal ]; then
+  check decode "$out/bus.log" --node 1 --dbc "$dbc" || fail "the bus log does not decode cleanly"
+else
+  check decode "$out/bus.log" --node 1 --dbc "$dbc" --informational
+fi
 case $scenario in
   command-loss)
     slack=3  # the node's wake-up lateness in bus timestamps
