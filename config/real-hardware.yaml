@@ -1,7 +1,7 @@
 # laprob: EXAMPLE for the real robot (KUKA LBR iiwa 7 R800 over FRI, the wrist node on SocketCAN),
 # read by laprobd (host/daemon/src/config.cpp). Same layout as config/sim.yaml; units are in the key
-# names, every key is range-checked and unknown keys are errors. Values marked CHECK are placeholders
-# for a real cell (the KUKA controller on a dedicated NIC, the wrist on can0, the console on loopback).
+# names, every key is range-checked and unknown keys are errors. Values marked CHECK must be set
+# for your cell (the KUKA controller on a dedicated NIC, the wrist on can0, the console on loopback).
 
 loop:
   period_s: 0.001            # the control cycle (1 kHz)

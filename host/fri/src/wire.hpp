@@ -70,7 +70,7 @@ class Writer {
     }
   }
 
-  // A submessage: key, a one-byte length placeholder, the content, then the length fixed up
+  // A submessage: key, a one-byte length slot, the content, then the length fixed up
   // (content moved when its length needs more than one varint byte).
   std::size_t begin_submessage(std::uint32_t field) {
     tag(field, WireType::kLengthDelimited);
