@@ -1,4 +1,5 @@
 #include "laprob/common/arms/dh_chain.hpp"
+#include "laprob/common/detail/fast_math.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -100,7 +101,7 @@ Vector6 pose_error(const Eigen::Isometry3d& target, const Eigen::Isometry3d& cur
   const double s = v.norm();
   if (c > -0.9) {
     // v = sin(theta) axis; theta = atan2(s, c) is accurate for every angle away from pi.
-    const double theta = std::atan2(s, c);
+    const double theta = ::laprob::detail::fast_atan2(s, c);  // within ~2.5 ulp (detail/fast_math.hpp)
     e.tail<3>() = s > 1e-300 ? (theta / s) * v : v;
   } else {
     // Near pi the antisymmetric part loses the axis: the quaternion route keeps it.

@@ -5,7 +5,7 @@
 #include "laprob/common/arms/dh_chain.hpp"
 #include "laprob/common/arms/examples.hpp"
 #include "laprob/common/arms/iiwa7_closed_form.hpp"
-#include "laprob/common/arms/shaft.hpp"
+#include "laprob/common/detail/chain_trig.hpp"
 
 namespace laprob::arms {
 namespace {
@@ -73,6 +73,7 @@ std::optional<Iiwa7ClosedForm> Iiwa7ClosedForm::create(const Description& d, con
   Iiwa7ClosedForm m(c, mount);
   m.chain_.T_base_chain = d.T_base_chain;
   m.chain_.T_chain_flange = d.T_chain_flange;
+  m.cache_inverses();
   return m;
 }
 
@@ -81,6 +82,15 @@ Iiwa7ClosedForm::Iiwa7ClosedForm(const iiwa7::Config& config, const Mount& mount
   limits_.min = from_iiwa(config.q_min_rad);
   limits_.max = from_iiwa(config.q_max_rad);
   limits_.max_speed = from_iiwa(config.qd_max_rad_s);
+  cache_inverses();
+}
+
+void Iiwa7ClosedForm::cache_inverses() noexcept {
+  T_chain_base_ = chain_.T_base_chain.inverse(Eigen::Isometry);
+  T_flange_chain_ = chain_.T_chain_flange.inverse(Eigen::Isometry);
+  T_ee_flange_ = mount_.T_flange_ee.inverse(Eigen::Isometry);
+  chain_is_base_ = chain_.T_base_chain.matrix() == Eigen::Matrix4d::Identity() &&
+                   chain_.T_chain_flange.matrix() == Eigen::Matrix4d::Identity();
 }
 
 Result Iiwa7ClosedForm::solve(const Request& request, Solution& out) const noexcept {
@@ -91,10 +101,9 @@ Result Iiwa7ClosedForm::solve(const Request& request, Solution& out) const noexc
     r.closed_form = iiwa7::Status::kInvalidInput;
     return r;
   }
-  const Eigen::Isometry3d T_base_flange = flange_for(request.T_trocar_ee);
+  const Eigen::Isometry3d T_base_flange = mount_.T_base_trocar * request.T_trocar_ee * T_ee_flange_;  // flange_for
   // The closed form works in DH frame 0 up to the last DH frame.
-  const Eigen::Isometry3d target =
-      chain_.T_base_chain.inverse(Eigen::Isometry) * T_base_flange * chain_.T_chain_flange.inverse(Eigen::Isometry);
+  const Eigen::Isometry3d target = chain_is_base_ ? T_base_flange : T_chain_base_ * T_base_flange * T_flange_chain_;
   iiwa7::SolveOptions opt;
   if (request.previous) {
     opt.previous_joints_rad = to_iiwa(*request.previous);
@@ -107,18 +116,23 @@ Result Iiwa7ClosedForm::solve(const Request& request, Solution& out) const noexc
   }
   opt.preferred_arm_angle_rad = request.preference.arm_angle_rad;
   opt.max_arm_angle_step_rad = request.preference.max_step_rad;
-  const iiwa7::SolveResult s = iiwa7::solve(config_, target, opt);
+  iiwa7::detail::JointTrig trig;  // of the returned joints: their forward kinematics below
+  const iiwa7::SolveResult s = iiwa7::detail::solve(config_, target, opt, trig);
   r.closed_form = s.status;
   r.status = status_of(s.status);
   if (!r.ok()) return r;
   const Joints q = from_iiwa(s.q_rad);
-  const Eigen::Isometry3d got = flange_pose(q);
+  const Eigen::Isometry3d fk = iiwa7::detail::forward_kinematics(config_, trig);
+  const Eigen::Isometry3d got = chain_is_base_ ? fk : chain_.T_base_chain * fk * chain_.T_chain_flange;
   const Vector6 e = pose_error(T_base_flange, got);
   r.position_residual_m = e.head<3>().norm();
   r.orientation_residual_rad = e.tail<3>().norm();
   out.q = q;
   out.T_base_flange = T_base_flange;
-  out.rcm_error_m = arms::rcm_error_m(mount_.T_base_trocar.inverse(Eigen::Isometry) * got * mount_.T_flange_ee);
+  // The trocar point's distance from the shaft line (frame-independent: taken in the base frame).
+  const Eigen::Vector3d mount_point = got * mount_.T_flange_ee.translation();
+  const Eigen::Vector3d shaft = got.linear() * mount_.T_flange_ee.linear().col(2);
+  out.rcm_error_m = (mount_.T_base_trocar.translation() - mount_point).cross(shaft).norm();
   out.arm_angle_rad = s.arm_angle_rad;
   return r;
 }

@@ -994,6 +994,10 @@ JointTrig joint_trig(const Joints& q_rad) noexcept {
   return t;
 }
 
+Eigen::Isometry3d forward_kinematics(const Config& config, const JointTrig& trig) noexcept {
+  return to_isometry(chain_sc(config, trig.s.data(), trig.c.data(), std::make_integer_sequence<int, kNumJoints>{}));
+}
+
 }  // namespace detail
 
 Eigen::Vector3d elbow_position_m(const Config& config, const Joints& q_rad) noexcept {

@@ -160,6 +160,7 @@ BENCHMARK(BM_KdlNrJlCold);
 
 #include "laprob/common/arms/dls_arm.hpp"
 #include "laprob/common/arms/examples.hpp"
+#include "laprob/common/arms/iiwa7_closed_form.hpp"
 
 namespace {
 
@@ -218,6 +219,34 @@ void BM_GenericDlsWarm(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_GenericDlsWarm);
+
+// BM_ClosedFormMechanism: the closed form through the driving-mechanism interface, as the daemon
+// calls it each cycle (arms::Iiwa7ClosedForm::solve on the shaft pose, previous joints given), on
+// the same targets as BM_IiwaIk: the interface's own cost is this minus BM_IiwaIk.
+void BM_ClosedFormMechanism(benchmark::State& state) {
+  laprob::arms::Mount mount;
+  mount.T_base_trocar = config().T_base_trocar;
+  mount.T_flange_ee = config().T_flange_ee;
+  mount.shaft_length_m = config().instrument.shaft_length_m;
+  const laprob::arms::Iiwa7ClosedForm arm(config().arm, mount);
+  const auto& cs = cases();
+  std::vector<laprob::arms::Request> requests;
+  for (const Case& c : cs) {
+    laprob::arms::Request r;
+    r.T_trocar_ee = c.solution.T_trocar_ee;
+    r.previous = laprob::arms::Joints(c.solution.arm.q_rad);
+    requests.push_back(r);
+  }
+  std::size_t i = 0, failed = 0;
+  laprob::arms::Solution s;
+  for (auto _ : state) {
+    failed += !arm.solve(requests[i++ % requests.size()], s).ok();
+    benchmark::DoNotOptimize(s);
+  }
+  state.counters["success_rate"] = 1.0 - static_cast<double>(failed) / static_cast<double>(state.iterations());
+  if (failed) state.SkipWithError("the closed form failed on a reachable target");
+}
+BENCHMARK(BM_ClosedFormMechanism);
 
 }  // namespace
 

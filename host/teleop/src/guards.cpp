@@ -130,8 +130,14 @@ InstrumentGuardResult apply_instrument_guard(const vlri::Config& instrument, dou
   InstrumentGuardResult result;
   vlri::Joints q;
   const vlri::Status s = vlri::inverse_kinematics(instrument, candidate, last_joints, q);
+  // The last target's joints: the caller's (the pipeline keeps them with the target), else solved.
   vlri::Joints q_last;
-  const bool last_ok = vlri::inverse_kinematics(instrument, last, last_joints, q_last) == vlri::Status::kOk;
+  bool last_ok = true;
+  if (last_joints) {
+    q_last = *last_joints;
+  } else {
+    last_ok = vlri::inverse_kinematics(instrument, last, std::nullopt, q_last) == vlri::Status::kOk;
+  }
   // The bend limit, widened to the last target's (never bend further out, may bend back in).
   const double bend_limit = last_ok ? std::max(max_bend_rad, bend_rad(q_last)) : max_bend_rad;
   if (s == vlri::Status::kOk && bend_rad(q) <= bend_limit) {

@@ -38,6 +38,12 @@ class Iiwa7ClosedForm final : public Mechanism {
   Mount mount_;
   JointLimits limits_;
   Description chain_;  // the same arm as a DH table, for the Jacobian
+  // The inverses solve applies each cycle, formed once (cache_inverses, after chain_ and mount_).
+  Eigen::Isometry3d T_chain_base_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_flange_chain_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_ee_flange_ = Eigen::Isometry3d::Identity();
+  bool chain_is_base_ = true;  // the DH chain's frames are the base and the flange (exactly)
+  void cache_inverses() noexcept;
 };
 
 }  // namespace laprob::arms

@@ -77,6 +77,9 @@ JointTrig joint_trig(const Joints& q_rad) noexcept;
 SolveResult solve(const Config& config, const Eigen::Isometry3d& flange_pose, const SolveOptions& options,
                   JointTrig& trig) noexcept;
 
+/// The flange pose (iiwa7::forward_kinematics) from the sines and cosines of the joints.
+Eigen::Isometry3d forward_kinematics(const Config& config, const JointTrig& trig) noexcept;
+
 /// Forward kinematics of a point and a direction given in the flange frame: T(q) p and R(q) w in
 /// the base frame, transformed joint by joint through the DH transforms of iiwa7.hpp (what
 /// forward_kinematics(config, trig) applied to them gives, without forming the flange pose).

@@ -62,7 +62,9 @@ struct InstrumentGuardResult {
 
 /// Accepts `candidate` if the instrument can reach it; otherwise stops at the last reachable point of
 /// the segment from `last` (`bisection_steps` halvings), or holds `last` when the whole segment is
-/// refused. Sets the reason of the candidate's refusal.
+/// refused. Sets the reason of the candidate's refusal. `last_joints`: the inverse kinematics of
+/// `last` (the pipeline keeps them with its target; also the roll-continuity seed), or empty when
+/// not known, and then `last` is solved here.
 InstrumentGuardResult apply_instrument_guard(const vlri::Config& instrument, int bisection_steps,
                                              const Eigen::Isometry3d& last,
                                              const std::optional<vlri::Joints>& last_joints,
