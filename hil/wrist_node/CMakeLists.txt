@@ -18,7 +18,8 @@ laprob_warnings(laprob_wrist_node)
 # The scenario checker: a bus log (candump -L format) checked with the protocol.
 set(LAPROB_WRIST_SCENARIOS ${PROJECT_SOURCE_DIR}/hil/scenarios/wrist)
 add_executable(laprob_wrist_log_check ${LAPROB_WRIST_SCENARIOS}/log_check.cpp ${LAPROB_WRIST_SCENARIOS}/can_log.cpp)
-target_link_libraries(laprob_wrist_log_check PRIVATE laprob_wrist_link laprob_can laprob_protocol fmt::fmt)
+find_package(CLI11 REQUIRED)
+target_link_libraries(laprob_wrist_log_check PRIVATE laprob_wrist_link laprob_can laprob_protocol fmt::fmt CLI11::CLI11)
 laprob_warnings(laprob_wrist_log_check)
 
 # The wrist scenarios, each on vcan inside UML (hil_vcan_wrist_*) and on the userspace bus without

@@ -5,7 +5,8 @@
 
 # The bus side of the checks (laprob_wrist_log_check does decode, loss and busoff).
 add_executable(laprob_daemon_bus_check bus_check.cpp ${PROJECT_SOURCE_DIR}/hil/scenarios/wrist/can_log.cpp)
-target_link_libraries(laprob_daemon_bus_check PRIVATE laprob_wrist_link laprob_can laprob_protocol fmt::fmt)
+find_package(CLI11 REQUIRED)
+target_link_libraries(laprob_daemon_bus_check PRIVATE laprob_wrist_link laprob_can laprob_protocol fmt::fmt CLI11::CLI11)
 laprob_warnings(laprob_daemon_bus_check)
 
 set(daemon_scenario ${CMAKE_CURRENT_SOURCE_DIR}/daemon_scenario.sh)

@@ -25,6 +25,7 @@
 #include <fmt/format.h>
 
 #include "../wrist/can_log.hpp"
+#include "../wrist/check_cli.hpp"
 #include "laprob/can/candump_format.hpp"
 #include "laprob/protocol/protocol.hpp"
 #include "laprob/wrist_link/event.hpp"
@@ -268,34 +269,18 @@ int after(const Options& o, const hil::CanLog& log) {
 
 int main(int argc, char** argv) {
   Options o;
-  if (argc < 3) usage("needs a command and a log");
-  o.command = argv[1];
-  o.log = argv[2];
-  for (int i = 3; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--node") {
-      o.node = std::atoi(value().c_str());
-    } else if (a == "--since") {
-      char* end = nullptr;
-      const std::string v = value();
-      o.since_s = std::strtod(v.c_str(), &end);
-      if (end == v.c_str() || *end != '\0') usage("--since takes seconds since the epoch");
-    } else {
-      usage("unknown option " + a);
-    }
-  }
-  if (o.node < 1 || o.node > 15) usage("--node must be 1..15");
+  hil::CheckArgs args;
+  double since_s = 0.0;
+  CLI::App app{"laprob_daemon_bus_check: the bus side of the daemon scenarios (see the file's header)"};
+  hil::add_check_args(app, args, {"inject-frames", "after"});
+  app.add_option("--since", since_s, "after: the scenario's action, wall time in seconds since the epoch");
+  if (const std::optional<int> rc = hil::parse_check_args(app, argc, argv)) return *rc;
+  o.command = args.command;
+  o.log = args.log;
+  o.node = args.node;
+  if (app.count("--since") > 0) o.since_s = since_s;
   hil::CanLog log;
-  std::string error;
-  if (!hil::read_can_log(o.log, log, error)) {
-    std::fprintf(stderr, "laprob_daemon_bus_check: %s\n", error.c_str());
-    return 2;
-  }
+  if (!hil::load_check_log("laprob_daemon_bus_check", o.log, log)) return 2;
   if (o.command == "inject-frames") return inject_frames(o, log);
-  if (o.command == "after") return after(o, log);
-  usage("unknown command " + o.command);
+  return after(o, log);
 }

@@ -30,6 +30,7 @@
 #include <fmt/format.h>
 
 #include "can_log.hpp"
+#include "check_cli.hpp"
 #include "laprob/can/candump_format.hpp"
 #include "laprob/protocol/protocol.hpp"
 #include "laprob/wrist_link/event.hpp"
@@ -608,34 +609,23 @@ int busoff(const Options& o, const hil::CanLog& log) {
 
 int main(int argc, char** argv) {
   Options o;
-  if (argc < 3) usage("needs a command and a log");
-  o.command = argv[1];
-  o.log = argv[2];
-  for (int i = 3; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "--node") o.node = std::atoi(value().c_str());
-    else if (a == "--dbc") o.dbc = value();
-    else if (a == "--watchdog-ms") o.watchdog_ms = std::atof(value().c_str());
-    else if (a == "--min-rejects") o.min_rejects = std::atoi(value().c_str());
-    else if (a == "--min-gap-ms") o.min_gap_ms = std::atof(value().c_str());
-    else if (a == "--order-tolerance") o.order_tolerance = std::atoi(value().c_str());
-    else if (a == "--slack-ms") o.slack_ms = std::atof(value().c_str());
-    else if (a == "--time-scale") o.time_scale = std::atof(value().c_str());
-    else if (a == "--informational") o.informational = true;
-    else usage("unknown option " + a);
-  }
-  if (o.node < 1 || o.node > 15) usage("--node must be 1..15");
-  if (!(o.time_scale >= 1.0)) usage("--time-scale must be >= 1");
+  hil::CheckArgs args;
+  CLI::App app{"laprob_wrist_log_check: checks a wrist HIL scenario's bus log (see the file's header)"};
+  hil::add_check_args(app, args, {"decode", "loss", "inject-frames", "injection", "restart", "busoff"});
+  app.add_option("--dbc", o.dbc, "decode: the DBC file to check the frames against too");
+  app.add_option("--watchdog-ms", o.watchdog_ms, "loss: the firmware's watchdog")->check(CLI::Range(1e-3, 1e6))->capture_default_str();
+  app.add_option("--min-rejects", o.min_rejects, "injection: rejected frames at least")->check(CLI::Range(0, 1000000))->capture_default_str();
+  app.add_option("--min-gap-ms", o.min_gap_ms, "busoff: the node's silence at least")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  app.add_option("--order-tolerance", o.order_tolerance, "injection: out-of-order frames allowed")->check(CLI::Range(0, 1000000))->capture_default_str();
+  app.add_option("--slack-ms", o.slack_ms, "loss: slack on the watchdog time")->check(CLI::Range(0.0, 1e6))->capture_default_str();
+  app.add_option("--time-scale", o.time_scale, "a run slowed down S times: the log's times are divided by S")->check(CLI::Range(1.0, 1e6))->capture_default_str();
+  app.add_flag("--informational", o.informational, "decode: report, never fail (scenarios that inject or drop frames)");
+  if (const std::optional<int> rc = hil::parse_check_args(app, argc, argv)) return *rc;
+  o.command = args.command;
+  o.log = args.log;
+  o.node = args.node;
   hil::CanLog log;
-  std::string error;
-  if (!hil::read_can_log(o.log, log, error)) {
-    std::fprintf(stderr, "laprob_wrist_log_check: %s\n", error.c_str());
-    return 2;
-  }
+  if (!hil::load_check_log("laprob_wrist_log_check", o.log, log)) return 2;
   // A run slowed down S times (--time-scale of node and client): times back to protocol time.
   if (o.time_scale != 1.0 && !log.frames.empty()) {
     const std::int64_t t0 = log.frames.front().t_ns;
@@ -649,6 +639,5 @@ int main(int argc, char** argv) {
   if (o.command == "inject-frames") return inject_frames(o, log);
   if (o.command == "injection") return injection(o, log);
   if (o.command == "restart") return restart(o, log);
-  if (o.command == "busoff") return busoff(o, log);
-  usage("unknown command " + o.command);
+  return busoff(o, log);
 }
