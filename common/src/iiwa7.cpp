@@ -785,6 +785,11 @@ double model_step(const DistanceModel& m, double lo, double hi, double& model_va
   return best_x;
 }
 
+// The trust region's first radius in local_maximise_limit_distance, and the step below which it
+// is converging (quadratically: the next step would be below rounding), taken with the joints alone.
+constexpr double kFirstTrustRadius_rad = 0.1;
+constexpr double kConvergingStep_rad = 1e-7;
+
 // Local maximiser of the limit distance of the arm-angle dependent joints on the arc `arc` (the
 // whole circle when `full`), climbing from `start` (on the arc): a trust-region iteration on the
 // closed-form second-order model of every joint. Quadratic convergence at a smooth maximum and at
@@ -798,7 +803,7 @@ DistanceModel local_maximise_limit_distance(const Config& cfg, const P& par,
   double t = full ? 0.0 : offset_on_arc(arc, start);
   DistanceModel m;
   distance_model(cfg, par, base + t, m, q_start);
-  double radius = 0.1;
+  double radius = kFirstTrustRadius_rad;
   for (int it = 0; it < 100; ++it) {
     const double lo = full ? -radius : std::max(-radius, -t);
     const double hi = full ? radius : std::min(radius, width - t);
@@ -814,7 +819,7 @@ DistanceModel local_maximise_limit_distance(const Config& cfg, const P& par,
     auto better = [&](double f_new) {
       return f_new > m.f || (model_decides && f_new >= m.f - kNoise_rad);
     };
-    if (std::abs(x) < 1e-7) {
+    if (std::abs(x) < kConvergingStep_rad) {
       // Converging (quadratically): the step after this one would be of order x^2, below
       // rounding. Take it with the joints alone (no derivatives).
       double s, c;
@@ -1586,6 +1591,29 @@ void solve_off_seed(const Config& config, const FastParam& par, const SolveOptio
     if (seed_in_margin) {
       soft_in_arc = *soft;
     } else {
+      if (seed_feasible && seed_q) {
+        // The steady state near the limits: the seed is at (or within rounding of) the local
+        // maximiser of the limit distance, and no arm angle meets the margin, as the joints limiting
+        // it certify. The climb from the seed then takes one step below kConvergingStep_rad, too
+        // short to reach a limit root (the seed is feasible and the step gains), so the seed's
+        // feasible arc is not needed: climb on the whole circle and keep the result only when it
+        // is such a step. Otherwise (a longer climb, or the margin attainable) the general path.
+        double psi_max = 0.0;
+        const DistanceModel m =
+            local_maximise_limit_distance(config, par, ArmAngleInterval{}, true, *seed, seed_q, psi_max);
+        if (std::abs(wrap_angle_rad(psi_max - *seed)) < kConvergingStep_rad) {
+          unsigned active = 0;  // bit j: joint j + 1
+          for (std::size_t k = 0; k < kPsiJoints.size(); ++k) {
+            if (m.d[k] <= m.f + 1e-6) active |= 1u << kPsiJoints[k];
+          }
+          if (compute_intervals(config, par, margin, active).empty()) {
+            psi = psi_max;
+            j.status = m.status;
+            j.q_rad = m.q;
+            return;
+          }
+        }
+      }
       if (seed_feasible &&
           hard_arc_around(config, par, *seed, seed_s, seed_c, hard_arc, hard_arc_full)) {
         // The seed is on a feasible arc (bounded by the limit roots nearest to it, without the
