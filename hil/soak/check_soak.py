@@ -186,6 +186,12 @@ def main():
     forged = sum(n for _, k, n, _ in faults if k == "forge")
     replayed = sum(n for _, k, n, _ in faults if k == "replay")
     rejects_total = int(link[-1]["master_rejects"]) - int(link[0]["master_rejects"])
+    # The operator's first datagrams, before the daemon's status gave it the session nonce: refused
+    # as wrong session (no motion), not injected; laprobd answers within 10 cycles.
+    handshake = int(link[-1].get("master_reject_session", 0)) - int(link[0].get("master_reject_session", 0))
+    if handshake > 20:
+        problems.append(f"{handshake} master datagrams refused as wrong session (the start-up handshake takes <= 10)")
+    rejects_total -= handshake
     if rejects_total != forged + replayed:
         problems.append(f"master datagrams rejected {rejects_total} over the run, injected {forged + replayed}")
     if skipped:

@@ -274,7 +274,7 @@ int main(int argc, char** argv) {
     for (Action& a : actions) {
       if (a.done || a.t_s > t_s || dropout != nullptr) continue;
       if (a.kind == "forge") {
-        MasterEncoder forger(opt.device_id, sender.next_sequence(), auth.get());
+        MasterEncoder forger(opt.device_id, sender.next_sequence(), auth.get(), sender.session());
         const double w = wall_s();
         long n_sent = 0;  // what really left (a full send buffer refuses some)
         for (long i = 0; i < a.n; ++i) {
@@ -325,6 +325,7 @@ int main(int argc, char** argv) {
         dropout = nullptr;
         std::fflush(stdout);
       }
+      shadow.set_session(sender.session());  // the daemon's session nonce, as the sender's datagram
       const wire::MasterDatagram copy = shadow.encode(out.reading, now_ns);
       if (sender.send(out.reading, now_ns) == NetStatus::kOk) {
         ++sent;

@@ -1,5 +1,5 @@
 # laprob_teleop: the teleoperation pipeline of the daemon.
-#   wire + decoder   master / status datagrams (wire.hpp documents the layout), replay window
+#   wire + decoder   master / status datagrams (wire.hpp documents the layout), replay window, session nonce
 #   auth             HMAC-SHA-512-256 (libsodium) with a pre-shared key file (auth.hpp)
 #   udp + link       non-blocking UDP receiver (daemon) and sender (console), loopback by default
 #   pipeline         per-cycle mapping: clutch, scaling, alignment gate, tremor filter, guards

@@ -1,5 +1,6 @@
 #pragma once
-// The pre-shared key of fuzz_teleop_wire's authenticated mode (and of its signed seeds).
+// The pre-shared key of fuzz_teleop_wire's authenticated mode (and of its signed seeds), and the
+// session nonce of its master decoder.
 
 #include <cstddef>
 #include <cstdint>
@@ -7,6 +8,9 @@
 #include "laprob/teleop/auth.hpp"
 
 namespace laprob::fuzz {
+
+/// The session nonce fuzz_teleop_wire's master decoder requires (and its seeds carry).
+inline constexpr std::uint64_t kTeleopFuzzSession = 0x5EC0DE5E55104E01ull;
 
 inline teleop::AuthKey teleop_test_key() {
   teleop::AuthKey k;

@@ -1,6 +1,7 @@
 // Fuzz harness: the teleoperation datagrams (host/teleop wire.hpp parse_master / parse_status,
-// decoder.hpp MasterDecoder / StatusDecoder with the replay window), without and with
-// HMAC-SHA-512-256 authentication (auth.hpp, a fixed test key).
+// decoder.hpp MasterDecoder / StatusDecoder with the replay window and the session nonce), without
+// and with HMAC-SHA-512-256 authentication (auth.hpp, a fixed test key). The master decoder requires
+// the session nonce kFuzzSession (fuzz_teleop_key.hpp), as a receiver in its session does.
 //
 // Input: u8 mode (bit 0: authenticated link), then records until the input ends:
 //   u8 flags: bit 0 status datagram (else master), bit 1 offer it twice, bit 2 sign it with the
@@ -15,8 +16,9 @@
 //     the same packet;
 //   - parse_status kOk: the same for status datagrams;
 //   - the decoders count every datagram once; a datagram refused by the stateless checks leaves
-//     the replay window as it was; the same datagram offered twice is never accepted twice;
-//     an accepted sample is finite and its sequence is the datagram's.
+//     the replay window as it was, and so does one refused as wrong session; the same datagram
+//     offered twice is never accepted twice; an accepted sample is finite, its sequence is the
+//     datagram's and it carries the session nonce.
 
 #include <cmath>
 #include <cstddef>
@@ -84,7 +86,8 @@ void check_master(const std::vector<std::uint8_t>& d, const tw::Authenticator* a
   CHECK(tw::parse_master(again.data(), again.size(), auth, limits, pkt2) == tw::DecodeStatus::kOk);
   CHECK(pkt2.reading.p_master_handle_m == m.p_master_handle_m && pkt2.reading.gripper_rad == m.gripper_rad &&
         pkt2.reading.buttons == m.buttons && pkt2.header.sequence == pkt.header.sequence &&
-        pkt2.header.timestamp_ns == pkt.header.timestamp_ns && pkt2.header.device_id == pkt.header.device_id);
+        pkt2.header.timestamp_ns == pkt.header.timestamp_ns && pkt2.header.device_id == pkt.header.device_id &&
+        pkt2.session == pkt.session);
   CHECK((pkt2.reading.q_master_handle.coeffs() - m.q_master_handle.coeffs()).cwiseAbs().maxCoeff() <= 1e-15);
 }
 
@@ -100,7 +103,7 @@ void check_status(const std::vector<std::uint8_t>& d, const tw::Authenticator* a
   tw::StatusPacket pkt2;
   CHECK(tw::parse_status(again.data(), again.size(), auth, pkt2) == tw::DecodeStatus::kOk);
   CHECK(pkt2.state == pkt.state && pkt2.following == pkt.following && pkt2.reasons == pkt.reasons &&
-        pkt2.echo_sequence == pkt.echo_sequence);
+        pkt2.echo_sequence == pkt.echo_sequence && pkt2.session == pkt.session);
 }
 
 void sign_in_place(std::vector<std::uint8_t>& d, const tw::Authenticator& auth) {
@@ -118,6 +121,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const bool authenticated = (r.u8() & 1u) != 0;
   const tw::Authenticator* auth = authenticated ? &hmac : nullptr;
   tp::DecoderConfig config;
+  config.session = fz::kTeleopFuzzSession;
   tp::MasterDecoder master(config, auth);
   tp::StatusDecoder status(config.window, auth);
   double t_s = 0.0;
@@ -142,9 +146,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const tp::DecoderState& after = master.state();
         CHECK(after.received == before.received + 1 && total(after) == total(before) + 1);
         CHECK(after.count(st) == before.count(st) + 1);
-        if (stateless(st)) CHECK(same_window(after.window, before.window));
+        if (stateless(st) || st == tw::DecodeStatus::kWrongSession) CHECK(same_window(after.window, before.window));
         if (st == tw::DecodeStatus::kOk) {
           CHECK(!accepted);  // a second copy is never accepted
+          std::uint64_t session = 0;
+          std::memcpy(&session, d.data() + tw::offset::kMasterSession, sizeof session);  // little-endian host
+          CHECK(session == fz::kTeleopFuzzSession);
           accepted = true;
           CHECK(sample.reading.p_master_handle_m.allFinite() && std::isfinite(sample.reading.gripper_rad));
           std::uint32_t seq = 0;

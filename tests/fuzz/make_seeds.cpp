@@ -593,6 +593,7 @@ void teleop_seeds() {
       m.reading.q_master_handle = Eigen::Quaterniond(Eigen::AngleAxisd(0.05 * i, Eigen::Vector3d::UnitZ()));
       m.reading.gripper_rad = 0.3;
       m.reading.buttons = laprob::teleop::buttons::kOperatorPresent | (i > 8 ? laprob::teleop::buttons::kClutch : 0u);
+      m.session = fz::kTeleopFuzzSession;
       tw::MasterDatagram d;
       tw::encode_master(m, auth, d);
       teleop_record(w, static_cast<std::uint8_t>(i == 5 ? 0x02 : 0x00), d.data(), d.size());  // one replay
@@ -602,11 +603,14 @@ void teleop_seeds() {
     s.state = 2;
     s.following = true;
     s.echo_sequence = 111;
+    s.session = fz::kTeleopFuzzSession;
     tw::StatusDatagram sd;
     tw::encode_status(s, auth, sd);
     teleop_record(w, 0x01, sd.data(), sd.size());
-    // Edge cases: a NaN position, an unknown button, a short datagram, a stale sequence.
+    // Edge cases: a NaN position, an unknown button, a short datagram, a stale sequence, a datagram
+    // of another session (a recording) and one without a nonce (a console before the status).
     tw::MasterPacket bad;
+    bad.session = fz::kTeleopFuzzSession;
     bad.header.sequence = 200;
     bad.header.timestamp_ns = 6'000'000'000ull;
     bad.reading.p_master_handle_m.x() = std::numeric_limits<double>::quiet_NaN();
@@ -620,6 +624,14 @@ void teleop_seeds() {
     teleop_record(w, 0x00, d.data(), 60);
     bad.reading.buttons = 0;
     bad.header.sequence = 50;
+    tw::encode_master(bad, auth, d);
+    teleop_record(w, 0x00, d.data(), d.size());
+    bad.header.sequence = 300;
+    bad.header.timestamp_ns = 7'000'000'000ull;
+    bad.session = fz::kTeleopFuzzSession ^ 0x8000000000000000ull;
+    tw::encode_master(bad, auth, d);
+    teleop_record(w, 0x00, d.data(), d.size());
+    bad.session = tw::kNoSession;
     tw::encode_master(bad, auth, d);
     teleop_record(w, 0x00, d.data(), d.size());
     write("fuzz_teleop_wire", authenticated != 0 ? "signed-stream" : "unsigned-stream", w.out);

@@ -208,11 +208,20 @@ int main(int argc, char** argv) {
     spdlog::error("CAN {}: {}", cfg.wrist.can, bus.error);
     return 3;
   }
-  teleop::MasterReceiver master(cfg.master, master_auth.get());
+  std::unique_ptr<teleop::MasterReceiver> master_receiver;
+  try {
+    master_receiver = std::make_unique<teleop::MasterReceiver>(cfg.master, master_auth.get());  // draws the nonce
+  } catch (const std::exception& e) {
+    spdlog::error("master link: {}", e.what());
+    return 3;
+  }
+  teleop::MasterReceiver& master = *master_receiver;
   if (!master.open()) {
     spdlog::error("master socket {}: {}", teleop::to_string(cfg.master.bind), master.error());
     return 3;
   }
+  spdlog::info("master link session nonce {:016x} (master datagrams must carry it; the console learns it from the status)",
+               master.session());
   std::unique_ptr<telemetry::Publisher> tlm;
   try {
     tlm = std::make_unique<telemetry::Publisher>(cfg.telemetry);
@@ -323,7 +332,8 @@ int main(int argc, char** argv) {
     out.link_stats.master_last_seq = in.master ? in.master->sequence : 0;
     out.link_stats.master_age_s = in.master ? static_cast<double>(wake) * 1e-9 - in.master->rx_time_s : -1.0;
     tlm->publish(out.link_stats);
-    if (master.peer() && cycle % 10 == 0) master.send_status(out.status, static_cast<std::uint64_t>(wake));
+    // Also to a console without this session's nonce yet (hello_peer): how it learns it.
+    if (master.has_status_peer() && cycle % 10 == 0) master.send_status(out.status, static_cast<std::uint64_t>(wake));
 
     if (out.state == daemon::DaemonState::kFollowing) {
       ++n_follow;
@@ -385,11 +395,11 @@ int main(int argc, char** argv) {
     lcmt_link_stats ms{};
     daemon::fill_master_link_stats(master.decoder_state(), master.auth_kind(), ms);
     spdlog::info("master link ({}): {} datagrams, {} accepted, {} refused: unauthenticated {}, auth failed {}, "
-                 "replayed {}, out of order {}, out of window {}, sequence {}, source {}, format {}",
+                 "replayed {}, out of order {}, out of window {}, sequence {}, source {}, wrong session {}, format {}",
                  teleop::auth_kind_name(master.auth_kind()), ms.master_rx, ms.master_accepted, ms.master_rejects,
                  ms.master_reject_unauthenticated, ms.master_reject_auth_failed, ms.master_reject_replayed,
                  ms.master_reject_out_of_order, ms.master_reject_out_of_window, ms.master_reject_sequence,
-                 ms.master_reject_source, ms.master_reject_format);
+                 ms.master_reject_source, ms.master_reject_session, ms.master_reject_format);
   }
   const daemon::PeriodStats tot = timing.total();
   const daemon::CoreStats& cs = core->stats();

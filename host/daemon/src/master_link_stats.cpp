@@ -16,10 +16,12 @@ void fill_master_link_stats(const teleop::DecoderState& d, teleop::wire::AuthKin
   out.master_reject_out_of_window = n(DecodeStatus::kOutOfWindow);
   out.master_reject_sequence = n(DecodeStatus::kSequenceJump) + n(DecodeStatus::kTimestampBackwards);
   out.master_reject_source = n(DecodeStatus::kWrongSource);
+  out.master_reject_session = n(DecodeStatus::kWrongSession);
   // Everything else is the datagram's form or content.
   out.master_reject_format = out.master_rejects - out.master_reject_unauthenticated - out.master_reject_auth_failed -
                              out.master_reject_replayed - out.master_reject_out_of_order -
-                             out.master_reject_out_of_window - out.master_reject_sequence - out.master_reject_source;
+                             out.master_reject_out_of_window - out.master_reject_sequence - out.master_reject_source -
+                             out.master_reject_session;
 }
 
 }  // namespace laprob::daemon

@@ -226,4 +226,11 @@ bool make_authenticator(const AuthConfig& config, std::unique_ptr<wire::Authenti
   return false;
 }
 
+std::uint64_t random_session_nonce() {
+  if (!ensure_sodium()) throw std::runtime_error("libsodium: sodium_init failed");
+  std::uint64_t nonce = wire::kNoSession;
+  while (nonce == wire::kNoSession) randombytes_buf(&nonce, sizeof nonce);
+  return nonce;
+}
+
 }  // namespace laprob::teleop

@@ -63,6 +63,9 @@ DecodeStatus MasterDecoder::decode(const std::uint8_t* data, std::size_t size, d
   if (s == DecodeStatus::kOk && config_.device_id && packet.header.device_id != *config_.device_id) {
     s = DecodeStatus::kWrongDevice;
   }
+  if (s == DecodeStatus::kOk && config_.session && packet.session != *config_.session) {
+    s = DecodeStatus::kWrongSession;
+  }
   if (s == DecodeStatus::kOk) {
     s = check_and_record(config_.window, state_.window, packet.header.sequence, packet.header.timestamp_ns);
   }
@@ -88,10 +91,19 @@ DecodeStatus StatusDecoder::decode(const std::uint8_t* data, std::size_t size, w
   wire::StatusPacket packet;
   DecodeStatus s = wire::parse_status(data, size, auth_, packet);
   if (s == DecodeStatus::kOk) {
+    // A restarted daemon: another session on a clock that went on. Its sequence starts again.
+    if (state_.window.have_newest && packet.session != session_ &&
+        packet.header.timestamp_ns > state_.window.newest_timestamp_ns) {
+      state_.window = SequenceWindowState{};
+    }
     s = check_and_record(config_, state_.window, packet.header.sequence, packet.header.timestamp_ns);
   }
   ++state_.counts[static_cast<std::size_t>(s)];
-  if (s == DecodeStatus::kOk) out = packet;
+  if (s == DecodeStatus::kOk) {
+    out = packet;
+    if (packet.session != session_) ++session_changes_;
+    session_ = packet.session;
+  }
   return s;
 }
 

@@ -4,8 +4,9 @@
 
 namespace laprob::teleop {
 
-MasterEncoder::MasterEncoder(std::uint32_t device_id, std::uint32_t first_sequence, const wire::Authenticator* auth)
-    : device_id_(device_id), sequence_(first_sequence), auth_(auth) {}
+MasterEncoder::MasterEncoder(std::uint32_t device_id, std::uint32_t first_sequence, const wire::Authenticator* auth,
+                             std::uint64_t session)
+    : device_id_(device_id), sequence_(first_sequence), auth_(auth), session_(session) {}
 
 const wire::MasterDatagram& MasterEncoder::encode(const MasterReading& reading, std::uint64_t timestamp_ns) {
   wire::MasterPacket packet;
@@ -13,12 +14,20 @@ const wire::MasterDatagram& MasterEncoder::encode(const MasterReading& reading, 
   packet.header.device_id = device_id_;
   packet.header.timestamp_ns = timestamp_ns;
   packet.reading = reading;
+  packet.session = session_;
   wire::encode_master(packet, auth_, datagram_);
   return datagram_;
 }
 
+namespace {
+DecoderConfig with_session(DecoderConfig c, std::uint64_t session) {
+  c.session = session;
+  return c;
+}
+}  // namespace
+
 MasterReceiver::MasterReceiver(const ReceiverConfig& config, const wire::Authenticator* auth)
-    : config_(config), auth_(auth), decoder_(config.decoder, auth) {}
+    : config_(config), auth_(auth), session_(random_session_nonce()), decoder_(with_session(config.decoder, session_), auth) {}
 
 bool MasterReceiver::open() { return socket_.open(config_.bind); }
 
@@ -43,24 +52,35 @@ std::size_t MasterReceiver::poll(double now_s) {
     }
     MasterSample sample;
     // A truncated datagram keeps its real size, so the decoder refuses it as kWrongSize.
-    if (decoder_.decode(buffer.data(), size, now_s, sample) == wire::DecodeStatus::kOk) {
+    const wire::DecodeStatus d = decoder_.decode(buffer.data(), size, now_s, sample);
+    if (d == wire::DecodeStatus::kOk) {
       latest_ = sample;
       peer_ = from;
       ++accepted;
+    } else if (d == wire::DecodeStatus::kWrongSession) {
+      hello_peer_ = from;  // authentic, but without this session's nonce: tell it (send_status)
     }
   }
   return accepted;
 }
 
 NetStatus MasterReceiver::send_status(const wire::StatusPacket& status, std::uint64_t timestamp_ns) {
-  if (!peer_) return NetStatus::kError;
+  if (!peer_ && !hello_peer_) return NetStatus::kError;
   wire::StatusPacket packet = status;
   packet.header.sequence = status_sequence_++;
   packet.header.device_id = config_.decoder.device_id.value_or(0);
   packet.header.timestamp_ns = timestamp_ns;
+  packet.session = session_;
   wire::StatusDatagram datagram{};
   wire::encode_status(packet, auth_, datagram);
-  return socket_.send_to(datagram.data(), datagram.size(), *peer_);
+  NetStatus result = NetStatus::kError;
+  if (peer_) result = socket_.send_to(datagram.data(), datagram.size(), *peer_);
+  if (hello_peer_ && hello_peer_ != peer_) {
+    const NetStatus hello = socket_.send_to(datagram.data(), datagram.size(), *hello_peer_);
+    if (!peer_) result = hello;
+  }
+  hello_peer_.reset();
+  return result;
 }
 
 MasterSender::MasterSender(const SenderConfig& config, const wire::Authenticator* auth)
@@ -84,6 +104,7 @@ std::size_t MasterSender::poll_status() {
     wire::StatusPacket packet;
     if (status_decoder_.decode(buffer.data(), size, packet) == wire::DecodeStatus::kOk) {
       latest_status_ = packet;
+      encoder_.set_session(packet.session);  // a restarted daemon's new nonce from its first status on
       ++accepted;
     }
   }

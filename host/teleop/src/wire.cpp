@@ -95,6 +95,7 @@ const char* to_string(DecodeStatus s) {
     case DecodeStatus::kSequenceJump: return "sequence jump";
     case DecodeStatus::kTimestampBackwards: return "timestamp backwards";
     case DecodeStatus::kWrongSource: return "wrong source";
+    case DecodeStatus::kWrongSession: return "wrong session";
   }
   return "unknown";
 }
@@ -108,6 +109,7 @@ void encode_master(const MasterPacket& packet, const Authenticator* auth, Master
   put_f64(d + offset::kMasterGripper, r.gripper_rad);
   put_u32(d + offset::kMasterButtons, r.buttons);
   put_u32(d + offset::kMasterReserved, 0);
+  put_u64(d + offset::kMasterSession, packet.session);
   write_mac(auth, d, offset::kMasterMac);
 }
 
@@ -124,6 +126,7 @@ void encode_status(const StatusPacket& packet, const Authenticator* auth, Status
   put_vector3(d + offset::kStatusMisalignmentRotvec, packet.misalignment_rotvec_master_rad);
   put_vector3(d + offset::kStatusToolPosition, packet.p_trocar_tool_m);
   put_quaternion(d + offset::kStatusToolOrientation, packet.q_trocar_tool);
+  put_u64(d + offset::kStatusSession, packet.session);
   write_mac(auth, d, offset::kStatusMac);
 }
 
@@ -153,6 +156,7 @@ DecodeStatus parse_master(const std::uint8_t* data, std::size_t size, const Auth
   }
   if ((r.buttons & ~buttons::kKnownMask) != 0) return DecodeStatus::kUnknownButtons;
   if (get_u32(data + offset::kMasterReserved) != 0) return DecodeStatus::kReservedNonZero;
+  out.session = get_u64(data + offset::kMasterSession);  // checked by the receiver (MasterDecoder)
   return DecodeStatus::kOk;
 }
 
@@ -176,6 +180,7 @@ DecodeStatus parse_status(const std::uint8_t* data, std::size_t size, const Auth
   out.misalignment_rotvec_master_rad = get_vector3(data + offset::kStatusMisalignmentRotvec);
   out.p_trocar_tool_m = get_vector3(data + offset::kStatusToolPosition);
   out.q_trocar_tool = get_quaternion(data + offset::kStatusToolOrientation);
+  out.session = get_u64(data + offset::kStatusSession);
   if (!std::isfinite(out.misalignment_rad) || !finite(out.misalignment_rotvec_master_rad) ||
       !finite(out.p_trocar_tool_m) || !finite(out.q_trocar_tool)) {
     return DecodeStatus::kNonFinite;

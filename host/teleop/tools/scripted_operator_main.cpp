@@ -199,7 +199,9 @@ int main(int argc, char** argv) {
 
     OperatorInput in;
     in.t_s = t_s;
-    if (opt.feedback && sender.poll_status() > 0 && sender.latest_status()) {
+    // Status is always read: it carries the daemon's session nonce, without which the daemon
+    // refuses every datagram for motion. --no-feedback only keeps it from the operator's eyes.
+    if (sender.poll_status() > 0 && opt.feedback && sender.latest_status()) {
       const wire::StatusPacket& s = *sender.latest_status();
       Observation o;
       o.t_s = t_s;

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -78,22 +79,34 @@ class TempDir {
 /// the rig's master path: every cycle the console sends the operator's reading (unless told not
 /// to), the attack adds its datagrams, the receiver is drained and the core gets the newest
 /// accepted sample, exactly as laprobd's loop does.
+/// Session nonce: with `handshake` the console starts without one and learns it as the real one
+/// does: the daemon's status (every 10th cycle, as laprobd, to the peer and to an authentic sender
+/// without the nonce) verified by a StatusDecoder on the console's socket. Without, the console is
+/// given the receiver's nonce at the start (the handshake done).
 class SignedMasterLink {
  public:
   using Attack = std::function<void(const teleop::OperatorOutput& op, std::int64_t now_ns)>;
 
-  explicit SignedMasterLink(const teleop::AuthKey& key) : key_(key), rx_(receiver_config(), &key_) {
-    EXPECT_TRUE(rx_.open()) << rx_.error();
+  explicit SignedMasterLink(const teleop::AuthKey& key, bool handshake = false)
+      : key_(key), rx_(std::make_unique<teleop::MasterReceiver>(receiver_config(), &key_)), handshake_(handshake),
+        status_decoder_({}, &key_) {
+    EXPECT_TRUE(rx_->open()) << rx_->error();
     EXPECT_TRUE(console_socket_.open(teleop::Endpoint{kLoopback, 0}));
     EXPECT_TRUE(attacker_.open(teleop::Endpoint{kLoopback, 0}));
+    if (!handshake_) console_.set_session(rx_->session());
   }
 
   void install(Rig& rig, Attack attack, bool console_sends) {
-    rig.set_master_path([this, attack, console_sends](const teleop::OperatorOutput* op, std::int64_t now_ns, Input& in) {
-      if (op != nullptr && console_sends) send_console(op->reading, now_ns);
+    console_sends_ = console_sends;
+    rig.set_master_path([this, &rig, attack](const teleop::OperatorOutput* op, std::int64_t now_ns, Input& in) {
+      if (handshake_) take_status();
+      if (op != nullptr && console_sends_) send_console(op->reading, now_ns);
       if (op != nullptr && attack) attack(*op, now_ns);
-      while (teleop::wait_readable(rx_.fd(), 0)) rx_.poll(static_cast<double>(now_ns) * 1e-9);
-      in.master = rx_.latest();
+      while (teleop::wait_readable(rx_->fd(), 0)) rx_->poll(static_cast<double>(now_ns) * 1e-9);
+      if (handshake_ && cycle_++ % 10 == 0 && rx_->has_status_peer()) {
+        rx_->send_status(rig.out().status, static_cast<std::uint64_t>(now_ns));
+      }
+      in.master = rx_->latest();
       in.master_fresh = in.master.has_value() && (!have_seq_ || in.master->sequence != last_seq_);
       if (in.master) {
         last_seq_ = in.master->sequence;
@@ -125,8 +138,23 @@ class SignedMasterLink {
     send_to_daemon(attacker_, d, n);
     ++attacker_sent_;
   }
+  /// laprobd restarted: a new receiver (a new session nonce) on the same port, the same key; the
+  /// console goes on as it was (its encoder, socket, status decoder, the old nonce).
+  void restart_daemon() {
+    const teleop::Endpoint port = rx_->local();
+    rx_.reset();  // closes the socket
+    teleop::ReceiverConfig c = receiver_config();
+    c.bind = port;
+    rx_ = std::make_unique<teleop::MasterReceiver>(c, &key_);
+    EXPECT_TRUE(rx_->open()) << rx_->error();
+    have_seq_ = false;
+  }
+  void set_console_sends(bool on) { console_sends_ = on; }
+  /// The session nonce the console's datagrams carry.
+  std::uint64_t console_session() const { return console_.session(); }
+  const teleop::StatusDecoder& console_status() const { return status_decoder_; }
 
-  teleop::MasterReceiver& rx() { return rx_; }
+  teleop::MasterReceiver& rx() { return *rx_; }
   const teleop::wire::Authenticator& key() const { return key_; }
   /// Every console datagram so far, by sequence number.
   const std::vector<teleop::wire::MasterDatagram>& sent() const { return sent_; }
@@ -144,11 +172,27 @@ class SignedMasterLink {
     return c;
   }
   void send_to_daemon(teleop::UdpSocket& s, const std::uint8_t* d, std::size_t n) {
-    ASSERT_EQ(s.send_to(d, n, rx_.local()), teleop::NetStatus::kOk) << s.error();
+    ASSERT_EQ(s.send_to(d, n, rx_->local()), teleop::NetStatus::kOk) << s.error();
+  }
+  /// The console's status path (MasterSender::poll_status): verified status gives the nonce.
+  void take_status() {
+    std::array<std::uint8_t, teleop::wire::kMaxDatagramSize + 1> b{};
+    std::size_t n = 0;
+    teleop::Endpoint from;
+    while (console_socket_.receive(b.data(), b.size(), n, from) == teleop::NetStatus::kOk) {
+      teleop::wire::StatusPacket p;
+      if (from == rx_->local() && status_decoder_.decode(b.data(), n, p) == DecodeStatus::kOk) {
+        console_.set_session(p.session);
+      }
+    }
   }
 
   teleop::HmacSha512_256 key_;
-  teleop::MasterReceiver rx_;
+  std::unique_ptr<teleop::MasterReceiver> rx_;
+  bool handshake_;
+  teleop::StatusDecoder status_decoder_;
+  bool console_sends_ = true;
+  std::uint64_t cycle_ = 0;
   teleop::UdpSocket console_socket_;
   teleop::UdpSocket attacker_;
   teleop::MasterEncoder console_{0, 0, &key_};
@@ -254,6 +298,7 @@ void expect_link_stats(const teleop::MasterReceiver& rx, const Expected& ex, std
   EXPECT_EQ(ls.master_reject_out_of_order, static_cast<std::int64_t>(out_of_order));
   EXPECT_EQ(ls.master_reject_sequence, 0);
   EXPECT_EQ(ls.master_reject_source, 0);
+  EXPECT_EQ(ls.master_reject_session, 0);
   EXPECT_EQ(ls.master_rejects, static_cast<std::int64_t>(ex.auth_failed + ex.unauthenticated + ex.format + ex.replayed +
                                                           ex.out_of_window + out_of_order));
   EXPECT_EQ(ls.master_rx, ls.master_accepted + ls.master_rejects);
@@ -270,7 +315,9 @@ Motion run_forgery(bool forged, Expected& ex, std::uint64_t& forged_sent, std::u
   EXPECT_TRUE(rig.bring_up()) << to_string(rig.core().state());
   const Output start = rig.out();
   const teleop::HmacSha512_256 other(seeded_key(2));
-  teleop::MasterEncoder signer(0, 0, &link.key()), other_key(0, 0, &other), unsigned_enc(0, 0, nullptr);
+  // The attacker knows the session nonce (it is no secret: every status carries it).
+  teleop::MasterEncoder signer(0, 0, &link.key(), link.rx().session()), other_key(0, 0, &other, link.rx().session()),
+      unsigned_enc(0, 0, nullptr, link.rx().session());
   std::mt19937_64 rng(42);
   link.install(
       rig,
@@ -406,6 +453,152 @@ TEST(DaemonSecurity, ReplayedMasterDatagramsNeverMoveAFollowingRobot) {
               static_cast<unsigned long long>(st.count(DecodeStatus::kOutOfWindow)),
               static_cast<unsigned long long>(st.count(DecodeStatus::kOutOfOrder)), max_meas * 1e3,
               (tip_meas(hold_start) - before_pivot).norm() * 1e3);
+}
+
+TEST(DaemonSecurity, ARestartedDaemonRefusesTheLastSessionsDatagramsAndTheConsoleResyncs) {
+  // Session 1: the console starts without the session nonce, learns it from laprobd's status and
+  // the operator aligns and pivots: the robot follows and moves. Every datagram is recorded.
+  // laprobd restarts (a new receiver on the same port, the same key: a new nonce; the same clock).
+  // Session 2: the console is silent and an attacker replays the whole recording of session 1 into
+  // the fresh receiver, whose replay window is empty: all refused as wrong session, nothing moves.
+  // Then the console speaks again with the old nonce: refused, answered with a status, it takes
+  // the new nonce and the operator aligns and pivots again: the robot follows and moves.
+  Rig rig;
+  SignedMasterLink link(seeded_key(5), /*handshake=*/true);
+  ASSERT_TRUE(rig.bring_up()) << to_string(rig.core().state());
+  bool replaying = false;
+  std::vector<teleop::wire::MasterDatagram> recording;
+  std::size_t next_replay = 0;
+  link.install(
+      rig,
+      [&](const teleop::OperatorOutput&, std::int64_t) {
+        if (!replaying) return;
+        for (int i = 0; i < 3; ++i) {  // three per millisecond, in the recorded order, over and over
+          const teleop::wire::MasterDatagram& d = recording[next_replay++ % recording.size()];
+          link.attack(d.data(), d.size());
+        }
+      },
+      true);
+  const double deg = 3.14159265358979323846 / 180.0;
+  const teleop::Script follow = {teleop::Segment::presence(true), teleop::Segment::hold(0.5, "settle"),
+                                 teleop::Segment::align_to_tool(6.0), teleop::Segment::hold(0.5, "steady"),
+                                 teleop::Segment::pivot(Eigen::Vector3d::UnitX(), 10.0 * deg, 1.5),
+                                 teleop::Segment::hold(1.0, "hold")};
+  auto run_session = [&](std::uint64_t seed, Motion& m) {
+    const Output start = rig.out();
+    rig.start_operator(seed, follow);
+    for (int k = 0; k < 20000 && !rig.op()->finished(); ++k) {
+      const Output& o = rig.cycle();
+      ASSERT_NE(o.state, DaemonState::kFault) << to_string(o.fault);
+      track(o, start, m);
+    }
+  };
+
+  Motion first;
+  run_session(1, first);
+  EXPECT_TRUE(first.ever_following);
+  EXPECT_GT(first.max_tip_meas_travel_m, 5e-3);
+  const std::uint64_t session1 = link.rx().session();
+  EXPECT_EQ(link.console_session(), session1);
+  const teleop::DecoderState st1 = link.rx().decoder_state();
+  // Start-up: only the datagrams before the first status (10 ms at most) carried no nonce.
+  EXPECT_GE(st1.count(DecodeStatus::kWrongSession), 1u);
+  EXPECT_LE(st1.count(DecodeStatus::kWrongSession), 10u);
+  EXPECT_EQ(st1.accepted(), link.console_sent() - st1.count(DecodeStatus::kWrongSession));
+  EXPECT_EQ(st1.dropped(), st1.count(DecodeStatus::kWrongSession));
+  recording = link.sent();
+  ASSERT_GT(recording.size(), 3000u);
+
+  // The restart.
+  rig.kill_core();
+  link.restart_daemon();
+  rig.restart_core(sim_config());
+  EXPECT_NE(link.rx().session(), session1);
+  EXPECT_NE(link.rx().session(), teleop::wire::kNoSession);
+  link.set_console_sends(false);
+  replaying = true;
+  ASSERT_TRUE(rig.bring_up()) << to_string(rig.core().state());
+  rig.start_operator(2, {teleop::Segment::presence(true), teleop::Segment::hold(4.0, "replays")});
+  const Output before = rig.out();
+  Motion replayed;
+  for (int k = 0; k < 4000; ++k) {
+    const Output& o = rig.cycle();
+    ASSERT_NE(o.state, DaemonState::kFault) << to_string(o.fault);
+    EXPECT_EQ(o.state, DaemonState::kReady) << "cycle " << k;
+    track(o, before, replayed);
+  }
+  replaying = false;
+  const teleop::DecoderState& st2 = link.rx().decoder_state();
+  EXPECT_GE(link.attacker_sent(), recording.size());
+  EXPECT_EQ(st2.accepted(), 0u);
+  EXPECT_EQ(st2.count(DecodeStatus::kWrongSession), link.attacker_sent());
+  EXPECT_EQ(st2.dropped(), link.attacker_sent());
+  EXPECT_FALSE(link.rx().latest().has_value());
+  EXPECT_FALSE(replayed.ever_following);
+  EXPECT_EQ(replayed.max_arm_cmd_change_rad, 0.0);
+  EXPECT_EQ(replayed.max_wrist_cmd_change, 0.0);
+  {
+    lcmt_link_stats ls{};
+    fill_master_link_stats(st2, link.rx().auth_kind(), ls);
+    EXPECT_EQ(ls.master_reject_session, static_cast<std::int64_t>(link.attacker_sent()));
+    EXPECT_EQ(ls.master_rejects, ls.master_reject_session);
+    EXPECT_EQ(ls.master_reject_format, 0);
+  }
+  EXPECT_EQ(link.console_session(), session1) << "the console heard nothing of the new session yet";
+
+  // The console again: it follows the restarted daemon to its new nonce, the robot moves again.
+  link.set_console_sends(true);
+  const std::uint64_t refused_before = st2.count(DecodeStatus::kWrongSession);
+  const std::uint64_t console_before = link.console_sent();
+  Motion second;
+  run_session(3, second);
+  EXPECT_EQ(link.console_session(), link.rx().session());
+  EXPECT_TRUE(second.ever_following);
+  EXPECT_GT(second.max_tip_meas_travel_m, 5e-3);
+  const std::uint64_t resync_refused = link.rx().decoder_state().count(DecodeStatus::kWrongSession) - refused_before;
+  EXPECT_GE(resync_refused, 1u);
+  EXPECT_LE(resync_refused, 10u);
+  EXPECT_EQ(link.rx().decoder_state().accepted(), link.console_sent() - console_before - resync_refused);
+  std::printf("[ figures  ] daemon restart: %zu datagrams recorded in session 1 replayed %llu times into session 2: "
+              "0 accepted (wrong session %llu); the console resynced after %llu refused datagrams; tip moved %.1f mm "
+              "(session 1) and %.1f mm (after the resync)\n",
+              recording.size(), static_cast<unsigned long long>(link.attacker_sent()),
+              static_cast<unsigned long long>(refused_before), static_cast<unsigned long long>(resync_refused), first.max_tip_meas_travel_m * 1e3,
+              second.max_tip_meas_travel_m * 1e3);
+}
+
+TEST(DaemonSecurity, AConsoleWithoutTheSessionNonceNeverMovesTheRobot) {
+  // The console's datagrams, correctly signed, but it never hears the daemon's status (no nonce):
+  // the operator's whole alignment and pivot for 8 s, every datagram refused as wrong session.
+  Rig rig;
+  SignedMasterLink link(seeded_key(6), /*handshake=*/true);
+  ASSERT_TRUE(rig.bring_up()) << to_string(rig.core().state());
+  // No status reaches the console (none is sent; the receiver would answer hello_peer()).
+  teleop::MasterReceiver& rx = link.rx();
+  rig.set_master_path([&](const teleop::OperatorOutput* op, std::int64_t now_ns, Input& in) {
+    if (op != nullptr) link.send_console(op->reading, now_ns);
+    while (teleop::wait_readable(rx.fd(), 0)) rx.poll(static_cast<double>(now_ns) * 1e-9);
+    in.master = rx.latest();
+    in.master_fresh = in.master.has_value();
+  });
+  const Output start = rig.out();
+  rig.start_operator(1);
+  Motion m;
+  for (int k = 0; k < kAttackMs; ++k) {
+    const Output& o = rig.cycle();
+    ASSERT_NE(o.state, DaemonState::kFault) << to_string(o.fault);
+    EXPECT_EQ(o.state, DaemonState::kReady) << "cycle " << k;
+    track(o, start, m);
+  }
+  EXPECT_EQ(link.console_session(), teleop::wire::kNoSession);
+  EXPECT_EQ(link.console_sent(), static_cast<std::uint64_t>(kAttackMs));
+  EXPECT_EQ(rx.decoder_state().accepted(), 0u);
+  EXPECT_EQ(rx.decoder_state().count(DecodeStatus::kWrongSession), link.console_sent());
+  EXPECT_FALSE(rx.latest().has_value());
+  EXPECT_TRUE(rx.hello_peer().has_value());
+  EXPECT_FALSE(m.ever_following);
+  EXPECT_EQ(m.max_arm_cmd_change_rad, 0.0);
+  EXPECT_EQ(m.max_wrist_cmd_change, 0.0);
 }
 
 TEST(DaemonSecurity, TheWristWatchdogIsWrittenWhileTheNodeIsDisabledAndAcknowledged) {

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <tuple>
 #include <random>
@@ -133,7 +134,7 @@ TEST(TeleopAuth, EveryBitOfASignedMasterDatagramIsProtected) {
     MasterSample s;
     ASSERT_EQ(dec.decode(good.data(), good.size(), 0.0, s), DecodeStatus::kOk);
   }
-  // Flip each of the 1024 bits once: header, payload and the tag itself. A fresh decoder each time,
+  // Flip each of the 1088 bits once: header, payload and the tag itself. A fresh decoder each time,
   // so only the bytes decide; the envelope's own checks come first where they apply.
   int refused = 0;
   for (std::size_t byte = 0; byte < good.size(); ++byte) {
@@ -152,7 +153,8 @@ TEST(TeleopAuth, EveryBitOfASignedMasterDatagramIsProtected) {
       refused += st != DecodeStatus::kOk ? 1 : 0;
     }
   }
-  EXPECT_EQ(refused, 1024);
+  EXPECT_EQ(refused, static_cast<int>(8 * good.size()));
+  EXPECT_EQ(refused, 1088);
 }
 
 TEST(TeleopAuth, StatusDatagramsAreSignedAndVerifiedWithTheSameKey) {
@@ -233,6 +235,27 @@ void drain(MasterReceiver& rx, double now_s) {
   while (wait_readable(rx.fd(), 0)) rx.poll(now_s);
 }
 
+/// Drains the console's status completely; the number accepted.
+std::size_t drain_status(MasterSender& console) {
+  std::size_t n = 0;
+  while (wait_readable(console.fd(), 0)) n += console.poll_status();
+  return n;
+}
+
+/// The start-up handshake as laprobd does it: the console's first datagram carries no session
+/// nonce, so the receiver refuses it (kWrongSession) and answers it with a status, from which the
+/// console takes the nonce.
+void handshake(MasterReceiver& rx, MasterSender& console, std::uint64_t t_ns) {
+  const std::uint64_t wrong_session = rx.decoder_state().count(DecodeStatus::kWrongSession);
+  ASSERT_EQ(console.send(reading_at(0.0), t_ns), NetStatus::kOk);
+  drain(rx, 0.0);
+  ASSERT_EQ(rx.decoder_state().count(DecodeStatus::kWrongSession), wrong_session + 1);
+  ASSERT_TRUE(rx.has_status_peer());
+  ASSERT_EQ(rx.send_status(wire::StatusPacket{}, t_ns), NetStatus::kOk);
+  ASSERT_EQ(drain_status(console), 1u);
+  ASSERT_EQ(console.session(), rx.session());
+}
+
 TEST(TeleopAuth, ThousandsOfForgedDatagramsThroughTheReceiverAreAllRefusedAndCountedExactly) {
   const HmacSha512_256 key(seeded_key(100)), wrong(seeded_key(101));
   MasterReceiver rx(loopback_receiver(), &key);
@@ -243,7 +266,8 @@ TEST(TeleopAuth, ThousandsOfForgedDatagramsThroughTheReceiverAreAllRefusedAndCou
   ASSERT_TRUE(console.open());
   MasterEncoder wrong_key(0, 1'000'000, &wrong);
   MasterEncoder unsigned_enc(0, 1'000'000, nullptr);
-  MasterEncoder signer(0, 2'000'000, &key);  // a correct signer whose datagrams get tampered with
+  MasterEncoder signer(0, 2'000'000, &key, rx.session());  // a correct signer whose datagrams get tampered with
+  handshake(rx, console, 500);  // one datagram refused as wrong session: the console had no nonce yet
 
   std::mt19937_64 rng(20240901);
   std::uint64_t expect_auth_failed = 0, expect_unauthenticated = 0, expect_format = 0, legit = 0;
@@ -319,14 +343,15 @@ TEST(TeleopAuth, ThousandsOfForgedDatagramsThroughTheReceiverAreAllRefusedAndCou
   }
   const DecoderState& st = rx.decoder_state();
   EXPECT_GE(forged, 3000u);
-  EXPECT_EQ(st.received, forged + legit);
+  EXPECT_EQ(st.received, forged + legit + 1);
   EXPECT_EQ(st.accepted(), legit);
+  EXPECT_EQ(st.count(DecodeStatus::kWrongSession), 1u);
   EXPECT_EQ(st.count(DecodeStatus::kAuthFailed), expect_auth_failed);
   EXPECT_EQ(st.count(DecodeStatus::kAuthKindMismatch), expect_unauthenticated);
   const std::uint64_t format = st.count(DecodeStatus::kWrongSize) + st.count(DecodeStatus::kBadMagic) +
                                st.count(DecodeStatus::kBadVersion) + st.count(DecodeStatus::kBadPayloadSize);
   EXPECT_EQ(format, expect_format);
-  EXPECT_EQ(st.dropped(), forged);
+  EXPECT_EQ(st.dropped(), forged + 1);
   std::cout << "[ figures  ] forged datagrams through the receiver: " << forged << ", accepted: " << st.accepted() - legit
             << " (auth failed " << expect_auth_failed << ", unauthenticated " << expect_unauthenticated << ", format "
             << expect_format << ")\n";
@@ -338,7 +363,7 @@ TEST(TeleopAuth, ThousandsOfReplayedDatagramsThroughTheReceiverAreAllRefusedAndC
   ASSERT_TRUE(rx.open());
   UdpSocket wire_tap;  // the attacker: replays what the console sent
   ASSERT_TRUE(wire_tap.open(Endpoint{0x7f000001u, 0}));
-  MasterEncoder console(0, 0, &key);
+  MasterEncoder console(0, 0, &key, rx.session());  // the nonce as the handshake gives it
   UdpSocket console_socket;
   ASSERT_TRUE(console_socket.open(Endpoint{0x7f000001u, 0}));
 
@@ -405,13 +430,14 @@ TEST(TeleopAuth, TheConsoleAcceptsOnlyStatusSignedWithItsKey) {
   ASSERT_TRUE(console.open());
   ASSERT_EQ(console.send(reading_at(0.0), 1000), NetStatus::kOk);
   drain(daemon, 0.0);
-  ASSERT_TRUE(daemon.peer().has_value());
+  ASSERT_TRUE(daemon.has_status_peer());  // refused (no nonce yet) but answered
   wire::StatusPacket st;
   st.echo_sequence = 0;
   ASSERT_EQ(daemon.send_status(st, 2000), NetStatus::kOk);
   while (wait_readable(console.fd(), 0)) console.poll_status();
   ASSERT_TRUE(console.latest_status().has_value());
   EXPECT_EQ(console.status_decoder_state().accepted(), 1u);
+  EXPECT_EQ(console.session(), daemon.session());
   // A daemon with another key (or none) is not believed.
   MasterReceiver impostor(loopback_receiver(), &wrong);
   ASSERT_TRUE(impostor.open());
@@ -420,6 +446,7 @@ TEST(TeleopAuth, TheConsoleAcceptsOnlyStatusSignedWithItsKey) {
   ASSERT_EQ(console2.send(reading_at(0.0), 1000), NetStatus::kOk);
   drain(impostor, 0.0);
   EXPECT_FALSE(impostor.peer().has_value()) << "the impostor accepted a datagram signed with another key";
+  EXPECT_FALSE(impostor.has_status_peer()) << "the impostor answers a datagram signed with another key";
   EXPECT_EQ(impostor.decoder_state().count(DecodeStatus::kAuthFailed), 1u);
 }
 
@@ -444,6 +471,236 @@ TEST(TeleopAuth, TheReceiverBindsTheConfiguredAddressOnly) {
   EXPECT_TRUE(is_loopback(Endpoint{0x7f000002u, 1}));
   EXPECT_FALSE(is_loopback(Endpoint{0xC0A80001u, 1}));
   EXPECT_TRUE(is_wildcard(Endpoint{0u, 47110}));
+}
+
+// --- The session nonce ------------------------------------------------------------------------
+
+TEST(TeleopAuth, DatagramsRecordedInOneSessionAreRefusedByAFreshReceiverAsWrongSession) {
+  const HmacSha512_256 key(seeded_key(400));
+  UdpSocket wire_tap;  // records what the console sends, replays it later
+  ASSERT_TRUE(wire_tap.open(Endpoint{0x7f000001u, 0}));
+  std::vector<wire::MasterDatagram> recorded;
+  {
+    MasterReceiver session1(loopback_receiver(), &key);
+    ASSERT_TRUE(session1.open());
+    MasterEncoder console(0, 0, &key, session1.session());
+    UdpSocket console_socket;
+    ASSERT_TRUE(console_socket.open(Endpoint{0x7f000001u, 0}));
+    for (int k = 0; k < 3000; ++k) {
+      recorded.push_back(console.encode(reading_at(0.001 * (k % 50)), 1'000'000ull * static_cast<std::uint64_t>(k + 1)));
+      ASSERT_EQ(console_socket.send_to(recorded.back().data(), recorded.back().size(), session1.local()), NetStatus::kOk);
+      drain(session1, 0.0);
+    }
+    ASSERT_EQ(session1.decoder_state().accepted(), 3000u);
+  }
+  // Without the nonce a fresh window would take the first of them: what the nonce closes.
+  {
+    MasterDecoder windowless({}, &key);
+    MasterSample s;
+    EXPECT_EQ(windowless.decode(recorded[0].data(), recorded[0].size(), 0.0, s), DecodeStatus::kOk);
+  }
+  // A restarted daemon: a new receiver, the same key. Every recorded datagram, in order, then all
+  // again in reverse: none accepted, each counted as wrong session, the window still empty.
+  MasterReceiver session2(loopback_receiver(), &key);
+  ASSERT_TRUE(session2.open());
+  std::uint64_t replays = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (std::size_t i = 0; i < recorded.size(); ++i) {
+      const wire::MasterDatagram& d = recorded[pass == 0 ? i : recorded.size() - 1 - i];
+      ASSERT_EQ(wire_tap.send_to(d.data(), d.size(), session2.local()), NetStatus::kOk);
+      ++replays;
+      if (i % 32 == 31) drain(session2, 0.0);
+    }
+    drain(session2, 0.0);
+  }
+  const DecoderState& st = session2.decoder_state();
+  EXPECT_EQ(replays, 6000u);
+  EXPECT_EQ(st.received, replays);
+  EXPECT_EQ(st.accepted(), 0u);
+  EXPECT_EQ(st.count(DecodeStatus::kWrongSession), replays);
+  EXPECT_FALSE(st.window.have_newest);
+  EXPECT_FALSE(session2.latest().has_value());
+  EXPECT_FALSE(session2.peer().has_value());
+  std::cout << "[ figures  ] datagrams of an earlier session replayed into a fresh receiver: " << replays
+            << ", accepted: " << st.accepted() << " (wrong session " << st.count(DecodeStatus::kWrongSession) << ")\n";
+}
+
+TEST(TeleopAuth, AConsoleFollowsARestartedDaemonToItsNewSessionAndIsAcceptedAgain) {
+  const HmacSha512_256 key(seeded_key(410));
+  auto daemon = std::make_unique<MasterReceiver>(loopback_receiver(), &key);
+  ASSERT_TRUE(daemon->open());
+  const Endpoint port = daemon->local();
+  MasterSender console(SenderConfig{port, Endpoint{0x7f000001u, 0}, 0, 0}, &key);
+  ASSERT_TRUE(console.open());
+  std::uint64_t t_ns = 1'000'000;
+  handshake(*daemon, console, t_ns);
+  const std::uint64_t session1 = daemon->session();
+  wire::StatusPacket status;
+  for (int k = 0; k < 100; ++k) {  // 100 ms of teleoperation, status every 10th
+    t_ns += 1'000'000;
+    ASSERT_EQ(console.send(reading_at(0.001 * k), t_ns), NetStatus::kOk);
+    drain(*daemon, 0.0);
+    ASSERT_TRUE(daemon->latest().has_value());
+    ASSERT_EQ(daemon->latest()->sender_time_ns, t_ns);
+    if (k % 10 == 0) {
+      ASSERT_EQ(daemon->send_status(status, t_ns), NetStatus::kOk);
+      drain_status(console);
+    }
+  }
+  EXPECT_EQ(console.status_decoder_state().accepted(), 11u);  // the handshake's and ten
+
+  // laprobd restarts on the same port with the same key (and the same monotonic clock).
+  daemon.reset();
+  ReceiverConfig same_port = loopback_receiver();
+  same_port.bind = port;
+  daemon = std::make_unique<MasterReceiver>(same_port, &key);
+  ASSERT_TRUE(daemon->open()) << daemon->error();
+  ASSERT_NE(daemon->session(), session1);
+  // The console goes on with the old nonce: refused (no motion), answered with the new one. The
+  // new daemon's status numbers start at 0 again, inside the old window: only the new session on a
+  // clock that went on lets the console take it.
+  t_ns += 1'000'000;
+  ASSERT_EQ(console.send(reading_at(0.05), t_ns), NetStatus::kOk);
+  drain(*daemon, 0.0);
+  EXPECT_FALSE(daemon->latest().has_value());
+  EXPECT_EQ(daemon->decoder_state().count(DecodeStatus::kWrongSession), 1u);
+  ASSERT_TRUE(daemon->hello_peer().has_value());
+  EXPECT_EQ(*daemon->hello_peer(), console.local());
+  ASSERT_EQ(daemon->send_status(status, t_ns), NetStatus::kOk);
+  EXPECT_FALSE(daemon->hello_peer().has_value());
+  ASSERT_EQ(drain_status(console), 1u);
+  EXPECT_EQ(console.session(), daemon->session());
+  EXPECT_EQ(console.status_decoder().session_changes(), 2u);
+  // Motion resumes: every datagram from now on is accepted.
+  for (int k = 0; k < 100; ++k) {
+    t_ns += 1'000'000;
+    ASSERT_EQ(console.send(reading_at(0.0005 * k), t_ns), NetStatus::kOk);
+    drain(*daemon, 0.0);
+    ASSERT_TRUE(daemon->latest().has_value()) << k;
+    ASSERT_EQ(daemon->latest()->sender_time_ns, t_ns);
+    EXPECT_EQ(daemon->latest()->reading.p_master_handle_m.x(), 0.0005 * k);
+  }
+  EXPECT_EQ(daemon->decoder_state().accepted(), 100u);
+  EXPECT_EQ(daemon->decoder_state().dropped(), 1u);
+  ASSERT_TRUE(daemon->peer().has_value());
+  EXPECT_EQ(*daemon->peer(), console.local());
+}
+
+TEST(TeleopAuth, TheConsolesStatusWindowFollowsANewSessionOnlyOnANewerClock) {
+  const HmacSha512_256 key(seeded_key(420));
+  StatusDecoder console({}, &key);
+  auto status = [&](std::uint64_t session, std::uint32_t seq, std::uint64_t t_ns) {
+    wire::StatusPacket p;
+    p.header.sequence = seq;
+    p.header.timestamp_ns = t_ns;
+    p.session = session;
+    wire::StatusDatagram d{};
+    wire::encode_status(p, &key, d);
+    return d;
+  };
+  wire::StatusPacket out;
+  std::vector<wire::StatusDatagram> session_a;
+  for (std::uint32_t k = 0; k < 20; ++k) {
+    session_a.push_back(status(0xA, k, 1000 + k));
+    ASSERT_EQ(console.decode(session_a.back().data(), session_a.back().size(), out), DecodeStatus::kOk);
+  }
+  EXPECT_EQ(console.session(), 0xAu);
+  // A restarted daemon: session B, sequence from 0, a later clock: taken at once.
+  const wire::StatusDatagram b0 = status(0xB, 0, 5000);
+  EXPECT_EQ(console.decode(b0.data(), b0.size(), out), DecodeStatus::kOk);
+  EXPECT_EQ(console.session(), 0xBu);
+  // Session A's recording replayed: another session, but older: refused; the console stays on B.
+  for (const wire::StatusDatagram& d : session_a) {
+    EXPECT_NE(console.decode(d.data(), d.size(), out), DecodeStatus::kOk);
+    EXPECT_EQ(console.session(), 0xBu);
+  }
+  const wire::StatusDatagram b1 = status(0xB, 1, 5010);
+  EXPECT_EQ(console.decode(b1.data(), b1.size(), out), DecodeStatus::kOk);
+  EXPECT_EQ(console.session_changes(), 2u);
+  EXPECT_EQ(console.state().accepted(), 22u);
+}
+
+TEST(TeleopAuth, ADatagramWithoutTheCurrentSessionNonceIsNeverAccepted) {
+  const HmacSha512_256 key(seeded_key(430));
+  MasterReceiver rx(loopback_receiver(), &key);
+  ASSERT_TRUE(rx.open());
+  // A console that has not heard the daemon yet: 2000 signed datagrams, all without a nonce.
+  MasterSender console(SenderConfig{rx.local(), Endpoint{0x7f000001u, 0}, 0, 0}, &key);
+  ASSERT_TRUE(console.open());
+  for (int k = 0; k < 2000; ++k) {
+    EXPECT_EQ(console.session(), wire::kNoSession);
+    ASSERT_EQ(console.send(reading_at(0.001 * (k % 50)), 1'000'000ull * static_cast<std::uint64_t>(k + 1)), NetStatus::kOk);
+    if (k % 32 == 31) drain(rx, 0.0);
+  }
+  drain(rx, 0.0);
+  // Signed datagrams with every other nonce one bit away from the right one.
+  UdpSocket other;
+  ASSERT_TRUE(other.open(Endpoint{0x7f000001u, 0}));
+  for (int bit = 0; bit < 64; ++bit) {
+    MasterEncoder near(0, 5000, &key, rx.session() ^ (std::uint64_t{1} << bit));
+    const wire::MasterDatagram& d = near.encode(reading_at(0.0), 3'000'000'000ull);
+    ASSERT_EQ(other.send_to(d.data(), d.size(), rx.local()), NetStatus::kOk);
+  }
+  drain(rx, 0.0);
+  const DecoderState& st = rx.decoder_state();
+  EXPECT_EQ(st.received, 2064u);
+  EXPECT_EQ(st.accepted(), 0u);
+  EXPECT_EQ(st.count(DecodeStatus::kWrongSession), 2064u);
+  EXPECT_FALSE(rx.latest().has_value());
+  EXPECT_FALSE(rx.peer().has_value());
+  // The refusals left the window as it was: the same sequence, with the nonce, is accepted.
+  MasterEncoder right(0, 0, &key, rx.session());
+  const wire::MasterDatagram& d = right.encode(reading_at(0.0), 1'000'000);
+  ASSERT_EQ(other.send_to(d.data(), d.size(), rx.local()), NetStatus::kOk);
+  drain(rx, 0.0);
+  EXPECT_EQ(st.accepted(), 1u);
+  ASSERT_TRUE(rx.latest().has_value());
+  EXPECT_EQ(rx.latest()->sequence, 0u);
+}
+
+TEST(TeleopAuth, TheSessionNonceIsInsideTheMac) {
+  const HmacSha512_256 key(seeded_key(440));
+  const std::uint64_t session = 0x0123456789ABCDEFull;
+  DecoderConfig dc;
+  dc.session = session;
+  MasterEncoder enc(0, 7, &key, session);
+  const wire::MasterDatagram good = enc.encode(reading_at(0.01), 5000);
+  {
+    MasterDecoder dec(dc, &key);
+    MasterSample s;
+    ASSERT_EQ(dec.decode(good.data(), good.size(), 0.0, s), DecodeStatus::kOk);
+  }
+  wire::StatusPacket sp;
+  sp.header.timestamp_ns = 5000;
+  sp.session = session;
+  wire::StatusDatagram status{};
+  wire::encode_status(sp, &key, status);
+  wire::StatusPacket back;
+  ASSERT_EQ(wire::parse_status(status.data(), status.size(), &key, back), DecodeStatus::kOk);
+  EXPECT_EQ(back.session, session);
+  // Every one of the 64 bits of the nonce, flipped, in both directions: the mac fails.
+  int refused = 0;
+  for (int bit = 0; bit < 64; ++bit) {
+    const std::size_t byte = static_cast<std::size_t>(bit / 8);
+    const auto mask = static_cast<std::uint8_t>(1u << (bit % 8));
+    wire::MasterDatagram m = good;
+    m[wire::offset::kMasterSession + byte] ^= mask;
+    MasterDecoder dec(dc, &key);
+    MasterSample s;
+    EXPECT_EQ(dec.decode(m.data(), m.size(), 0.0, s), DecodeStatus::kAuthFailed) << bit;
+    wire::StatusDatagram st = status;
+    st[wire::offset::kStatusSession + byte] ^= mask;
+    EXPECT_EQ(wire::parse_status(st.data(), st.size(), &key, back), DecodeStatus::kAuthFailed) << bit;
+    refused += 1;
+  }
+  EXPECT_EQ(refused, 64);
+  // Unsigned, the same flip passes the (zero) mac and meets the session check itself.
+  MasterEncoder plain(0, 7, nullptr, session);
+  wire::MasterDatagram m = plain.encode(reading_at(0.01), 5000);
+  m[wire::offset::kMasterSession] ^= 1u;
+  MasterDecoder dec(dc, nullptr);
+  MasterSample s;
+  EXPECT_EQ(dec.decode(m.data(), m.size(), 0.0, s), DecodeStatus::kWrongSession);
 }
 
 // --- Key files --------------------------------------------------------------------------------

@@ -44,6 +44,21 @@ std::size_t receive(MasterReceiver& rx, std::size_t want, double now_s) {
   return got;
 }
 
+/// The start-up handshake: the sender's first datagram (no session nonce yet) is refused and
+/// answered with `status`, which gives the sender the receiver's nonce.
+void handshake(MasterReceiver& rx, MasterSender& tx, const wire::StatusPacket& status = {}) {
+  MasterReading r;
+  ASSERT_EQ(tx.send(r, 0), NetStatus::kOk);
+  for (int i = 0; i < 200 && rx.decoder_state().received < 1; ++i) {
+    if (wait_readable(rx.fd(), 10)) rx.poll(0.0);
+  }
+  ASSERT_EQ(rx.decoder_state().count(wire::DecodeStatus::kWrongSession), 1u);
+  ASSERT_EQ(rx.send_status(status, 0), NetStatus::kOk);
+  ASSERT_TRUE(wait_readable(tx.fd(), 1000));
+  ASSERT_EQ(tx.poll_status(), 1u);
+  ASSERT_EQ(tx.session(), rx.session());
+}
+
 TEST(TeleopUdp, ParseEndpoint) {
   Endpoint e;
   ASSERT_TRUE(parse_endpoint("127.0.0.1:47110", e));
@@ -62,6 +77,7 @@ TEST(TeleopUdp, SenderToReceiverOnLoopback) {
   sc.target = rx.local();
   MasterSender tx(sc);
   ASSERT_TRUE(tx.open()) << tx.error();
+  handshake(rx, tx);  // sequence 0
   MasterReading r;
   r.buttons = buttons::kOperatorPresent;
   for (int i = 0; i < 100; ++i) {
@@ -70,10 +86,11 @@ TEST(TeleopUdp, SenderToReceiverOnLoopback) {
   }
   EXPECT_EQ(receive(rx, 100, 1.25), 100u);
   ASSERT_TRUE(rx.latest().has_value());
-  EXPECT_EQ(rx.latest()->sequence, 99u);
+  EXPECT_EQ(rx.latest()->sequence, 100u);
   EXPECT_EQ(rx.latest()->reading.p_master_handle_m.x(), 0.099);
   EXPECT_EQ(rx.latest()->rx_time_s, 1.25);
   EXPECT_EQ(rx.decoder_state().accepted(), 100u);
+  EXPECT_EQ(rx.decoder_state().dropped(), 1u);  // the handshake's
   ASSERT_TRUE(rx.peer().has_value());
   EXPECT_EQ(*rx.peer(), tx.local());
 
@@ -86,7 +103,8 @@ TEST(TeleopUdp, SenderToReceiverOnLoopback) {
   ASSERT_TRUE(wait_readable(tx.fd(), 1000));
   EXPECT_EQ(tx.poll_status(), 1u);
   ASSERT_TRUE(tx.latest_status().has_value());
-  EXPECT_EQ(tx.latest_status()->echo_sequence, 99u);
+  EXPECT_EQ(tx.latest_status()->echo_sequence, 100u);
+  EXPECT_EQ(tx.latest_status()->session, rx.session());
   EXPECT_TRUE(tx.latest_status()->following);
 }
 
@@ -137,6 +155,12 @@ TEST(TeleopUdp, DefaultScriptInLockstepOverLoopback) {
   ScriptedOperator op(oc, default_script());
   Pipeline pipeline;
   Eigen::Isometry3d tool = test::home_tool();
+  {
+    wire::StatusPacket idle;  // the daemon's status at start: idle, the tool at home
+    idle.p_trocar_tool_m = tool.translation();
+    idle.q_trocar_tool = Eigen::Quaterniond(tool.linear());
+    handshake(rx, tx, idle);
+  }
   const double duration_s = nominal_duration_s(default_script()) + 3.0;
   const int n = static_cast<int>(duration_s * 1000);
   bool followed = false, clutched = false;
@@ -190,11 +214,12 @@ TEST(TeleopUdp, DefaultScriptInLockstepOverLoopback) {
   EXPECT_EQ(pipeline.state().link_lost_count, 0u);
   EXPECT_EQ(out.state, TeleopState::kIdle);
   EXPECT_EQ(rx.decoder_state().accepted(), static_cast<std::uint64_t>(n));
-  EXPECT_EQ(rx.decoder_state().dropped(), 0u);
+  EXPECT_EQ(rx.decoder_state().dropped(), 1u);  // the handshake's
 }
 
 /// Runs a program to its end (10 s at most); its exit status, -1 if it had to be killed.
 int run_program(std::vector<std::string> args, MasterReceiver* rx = nullptr) {
+  static std::uint64_t status_time_ns = 0;
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -204,7 +229,11 @@ int run_program(std::vector<std::string> args, MasterReceiver* rx = nullptr) {
   bool exited = false;
   const auto start = std::chrono::steady_clock::now();
   while (!exited && std::chrono::steady_clock::now() - start < std::chrono::seconds(10)) {
-    if (rx != nullptr && wait_readable(rx->fd(), 20)) rx->poll(0.0);
+    if (rx != nullptr && wait_readable(rx->fd(), 20)) {
+      rx->poll(0.0);
+      // As laprobd: status back (to a sender without the session nonce too), so it learns it.
+      if (rx->has_status_peer()) rx->send_status(wire::StatusPacket{}, ++status_time_ns);
+    }
     if (rx == nullptr) {
       exited = waitpid(pid, &status, 0) == pid;
       break;
@@ -241,9 +270,14 @@ TEST(TeleopUdp, OperatorExecutableSendsPacedSignedDatagrams) {
                          "--duration-s", "0.3", "--no-feedback", "--quiet"},
                         &rx),
             0);
-  // 0.3 s at 1 kHz: 301 datagrams, all valid and signed with the key.
-  EXPECT_EQ(rx.decoder_state().accepted(), 301u);
-  EXPECT_EQ(rx.decoder_state().dropped(), 0u);
+  // 0.3 s at 1 kHz: 301 datagrams, all valid and signed with the key; the first few (before the
+  // operator had the status) without the session nonce: refused, no motion.
+  const std::uint64_t no_nonce = rx.decoder_state().count(wire::DecodeStatus::kWrongSession);
+  EXPECT_GE(no_nonce, 1u);
+  EXPECT_LT(no_nonce, 100u);
+  const std::uint64_t accepted = rx.decoder_state().accepted();
+  EXPECT_EQ(accepted + no_nonce, 301u);
+  EXPECT_EQ(rx.decoder_state().dropped(), no_nonce);
   ASSERT_TRUE(rx.latest().has_value());
   EXPECT_TRUE(rx.latest()->reading.pressed(buttons::kOperatorPresent));
 
@@ -252,7 +286,7 @@ TEST(TeleopUdp, OperatorExecutableSendsPacedSignedDatagrams) {
                          "--duration-s", "0.05", "--no-feedback", "--quiet"},
                         &rx),
             0);
-  EXPECT_EQ(rx.decoder_state().accepted(), 301u);
+  EXPECT_EQ(rx.decoder_state().accepted(), accepted);
   EXPECT_EQ(rx.decoder_state().count(wire::DecodeStatus::kAuthKindMismatch), 51u);
 
   // Exit status 2: bad arguments, neither --key-file nor --no-auth, a key file others may read.
@@ -261,7 +295,7 @@ TEST(TeleopUdp, OperatorExecutableSendsPacedSignedDatagrams) {
   EXPECT_EQ(run_program({LAPROB_SCRIPTED_OPERATOR_EXE, "--target", target, "--key-file", key_file, "--no-auth"}), 2);
   ASSERT_EQ(chmod(key_file.c_str(), 0644), 0);
   EXPECT_EQ(run_program({LAPROB_SCRIPTED_OPERATOR_EXE, "--target", target, "--key-file", key_file, "--duration-s", "0.01"}), 2);
-  EXPECT_EQ(rx.decoder_state().accepted(), 301u);
+  EXPECT_EQ(rx.decoder_state().accepted(), accepted);
   std::filesystem::remove_all(dir);
 }
 

@@ -51,13 +51,13 @@ void put_f64(wire::MasterDatagram& d, std::size_t off, double v) {
 }
 
 TEST(TeleopWire, LayoutIsLittleEndianAndFixed) {
-  EXPECT_EQ(wire::kMasterDatagramSize, 128u);
-  EXPECT_EQ(wire::kStatusDatagramSize, 160u);
+  EXPECT_EQ(wire::kMasterDatagramSize, 136u);
+  EXPECT_EQ(wire::kStatusDatagramSize, 168u);
   const wire::MasterDatagram d = make(0x01020304u, 0x1122334455667788ull);
   EXPECT_EQ(std::memcmp(d.data(), "LPMI", 4), 0);
-  EXPECT_EQ(d[4], 1);  // version
+  EXPECT_EQ(d[4], 2);  // version
   EXPECT_EQ(d[5], 0);  // auth none
-  EXPECT_EQ(d[6], 72);
+  EXPECT_EQ(d[6], 80);
   EXPECT_EQ(d[7], 0);
   EXPECT_EQ(d[8], 0x04);
   EXPECT_EQ(d[11], 0x01);
@@ -67,7 +67,24 @@ TEST(TeleopWire, LayoutIsLittleEndianAndFixed) {
   EXPECT_EQ(d[80 + 7], 0x3F);
   EXPECT_EQ(d[80 + 6], 0xE0);
   EXPECT_EQ(d[88], buttons::kOperatorPresent | buttons::kCoag);
+  for (std::size_t i = 96; i < 104; ++i) EXPECT_EQ(d[i], 0) << i;  // session: none
+  EXPECT_EQ(wire::offset::kMasterMac, 104u);
   for (std::size_t i = wire::offset::kMasterMac; i < d.size(); ++i) EXPECT_EQ(d[i], 0) << i;
+  // The session nonce, u64 little-endian at 96 (master) and 128 (status, mac at 136).
+  wire::MasterPacket p;
+  p.session = 0x0102030405060708ull;
+  wire::MasterDatagram m{};
+  wire::encode_master(p, nullptr, m);
+  EXPECT_EQ(m[96], 0x08);
+  EXPECT_EQ(m[103], 0x01);
+  wire::StatusPacket sp;
+  sp.session = 0x0102030405060708ull;
+  wire::StatusDatagram sd{};
+  wire::encode_status(sp, nullptr, sd);
+  EXPECT_EQ(sd[6], 112);
+  EXPECT_EQ(sd[128], 0x08);
+  EXPECT_EQ(sd[135], 0x01);
+  EXPECT_EQ(wire::offset::kStatusMac, 136u);
 }
 
 TEST(TeleopWire, MasterRoundTrip) {
@@ -128,7 +145,7 @@ struct Malformed {
 TEST(TeleopDecoder, EveryMalformedCaseIsRefusedAndCounted) {
   const Malformed cases[] = {
       {"magic", DecodeStatus::kBadMagic, [](wire::MasterDatagram& d) { d[0] ^= 0xFF; }},
-      {"version", DecodeStatus::kBadVersion, [](wire::MasterDatagram& d) { d[4] = 2; }},
+      {"version", DecodeStatus::kBadVersion, [](wire::MasterDatagram& d) { d[4] = 1; }},  // the layout before the nonce
       {"payload size", DecodeStatus::kBadPayloadSize, [](wire::MasterDatagram& d) { d[6] = 71; }},
       {"auth kind", DecodeStatus::kAuthKindMismatch, [](wire::MasterDatagram& d) { d[5] = 1; }},
       {"mac not zero", DecodeStatus::kAuthFailed, [](wire::MasterDatagram& d) { d[127] = 1; }},
@@ -168,7 +185,7 @@ TEST(TeleopDecoder, EveryMalformedCaseIsRefusedAndCounted) {
   std::vector<std::uint8_t> longer(good.begin(), good.end());
   longer.push_back(0);
   EXPECT_EQ(dec.decode(longer.data(), longer.size(), 0.0, s), DecodeStatus::kWrongSize);
-  EXPECT_EQ(dec.decode(nullptr, 128, 0.0, s), DecodeStatus::kWrongSize);
+  EXPECT_EQ(dec.decode(nullptr, wire::kMasterDatagramSize, 0.0, s), DecodeStatus::kWrongSize);
 
   const DecoderState& st = dec.state();
   EXPECT_EQ(st.accepted(), 0u);

@@ -1,7 +1,7 @@
 #pragma once
 /// @file The master receiver's counters as lcmt_link_stats fields: totals, the authentication in
 /// force, and every refusal by reason (unauthenticated, forged, replayed, out of order, out of
-/// window, sequence, source, format). The reasons add up to master_rejects.
+/// window, sequence, source, session, format). The reasons add up to master_rejects.
 #include "laprob/telemetry/lcmtypes.hpp"
 #include "laprob/teleop/decoder.hpp"
 #include "laprob/teleop/wire.hpp"

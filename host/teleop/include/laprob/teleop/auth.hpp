@@ -91,4 +91,8 @@ KeyFileError create_key_file(const std::string& path, std::string& message);
 /// loaded. False, with `error` naming the file or the setting, when it cannot be made.
 bool make_authenticator(const AuthConfig& config, std::unique_ptr<wire::Authenticator>& out, std::string& error);
 
+/// A fresh session nonce for a master receiver: 64 bits from libsodium's randombytes (the OS
+/// CSPRNG), never wire::kNoSession. Throws std::runtime_error if libsodium cannot be initialised.
+std::uint64_t random_session_nonce();
+
 }  // namespace laprob::teleop

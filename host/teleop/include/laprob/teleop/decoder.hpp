@@ -19,7 +19,9 @@ namespace laprob::teleop {
 /// the window are stale (kOutOfOrder) and marked, so a second copy is kReplayed. Older than the
 /// window: kOutOfWindow. Authenticated, the sequence and the timestamp cannot be forged, so every
 /// replay within the receiver's lifetime is refused: inside the window by the bitmap, behind it as
-/// out of window, and a replayed "restart" or forward jump by its old timestamp.
+/// out of window, and a replayed "restart" or forward jump by its old timestamp. A replay of an
+/// earlier receiver's session (whose window this one never saw) is refused before the window, by
+/// its session nonce (DecoderConfig::session, kWrongSession).
 struct SequenceWindowConfig {
   std::uint32_t max_forward_jump = 1000;  ///< larger jumps are refused once (1 s at 1 kHz), then resync
   bool require_monotonic_timestamp = true;  ///< a newer sequence may not carry an older timestamp
@@ -51,6 +53,11 @@ struct DecoderConfig {
   wire::ValueLimits limits;
   SequenceWindowConfig window;
   std::optional<std::uint32_t> device_id;  ///< accept only this device (none: any)
+  /// The receiver's session nonce (wire.hpp): an authentic, valid datagram carrying another one
+  /// (recorded in an earlier session, or sent before the console learnt the nonce) is refused as
+  /// kWrongSession and leaves the window as it was. MasterReceiver always sets it (its own random
+  /// nonce); none: not checked (a decoder outside any session).
+  std::optional<std::uint64_t> session;
 };
 
 /// Counters and window of a decoder (logged).
@@ -85,17 +92,26 @@ class MasterDecoder {
   DecoderState state_;
 };
 
-/// Decodes status datagrams (console side), with the same sequence checks.
+/// Decodes status datagrams (console side), with the same sequence checks. It follows the daemon's
+/// session: a status carrying another session nonce with a timestamp newer than the newest accepted
+/// one is a restarted daemon (same clock, sequence from 0 again), so the window starts afresh with
+/// it; a recorded status of an earlier session carries an older timestamp and meets the window.
 class StatusDecoder {
  public:
   explicit StatusDecoder(const SequenceWindowConfig& config = {}, const wire::Authenticator* auth = nullptr);
   wire::DecodeStatus decode(const std::uint8_t* data, std::size_t size, wire::StatusPacket& out);
   const DecoderState& state() const { return state_; }
+  /// The session nonce of the newest accepted status (wire::kNoSession before the first).
+  std::uint64_t session() const { return session_; }
+  /// How often an accepted status brought another session nonce than the one before (the first included).
+  std::uint64_t session_changes() const { return session_changes_; }
 
  private:
   SequenceWindowConfig config_;
   const wire::Authenticator* auth_;
   DecoderState state_;
+  std::uint64_t session_ = wire::kNoSession;
+  std::uint64_t session_changes_ = 0;
 };
 
 }  // namespace laprob::teleop

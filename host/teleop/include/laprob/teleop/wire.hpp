@@ -7,16 +7,16 @@
 /// | offset | size | field          | type    | meaning                                             |
 /// |--------|------|----------------|---------|-----------------------------------------------------|
 /// | 0      | 4    | magic          | u32     | kMasterMagic ("LPMI") or kStatusMagic ("LPTS")       |
-/// | 4      | 1    | version        | u8      | kWireVersion (1)                                    |
+/// | 4      | 1    | version        | u8      | kWireVersion (2)                                    |
 /// | 5      | 1    | auth_kind      | u8      | AuthKind: 0 none (mac all zero), 1 HMAC-SHA-512-256 |
-/// | 6      | 2    | payload_size   | u16     | kMasterPayloadSize (72) / kStatusPayloadSize (104)  |
+/// | 6      | 2    | payload_size   | u16     | kMasterPayloadSize (80) / kStatusPayloadSize (112)  |
 /// | 8      | 4    | sequence       | u32     | +1 per datagram of this sender (wraps)              |
 /// | 12     | 4    | device_id      | u32     | which master (left/right hand); 0 if only one       |
 /// | 16     | 8    | timestamp_ns   | u64     | sender's monotonic clock at sampling                |
 /// | 24     | n    | payload        |         | below                                               |
 /// | 24 + n | 32   | mac            | u8[32]  | over bytes [0, 24 + n); zero when auth_kind = 0     |
 ///
-/// Master payload (n = 72, datagram 128 bytes), frame {M} of the device:
+/// Master payload (n = 80, datagram 136 bytes), frame {M} of the device:
 ///
 /// | offset | size | field            | type      |                                          |
 /// |--------|------|------------------|-----------|------------------------------------------|
@@ -25,8 +25,9 @@
 /// | 80     | 8    | gripper          | f64       | gripper angle, rad                       |
 /// | 88     | 4    | buttons          | u32       | `buttons::` bitmask; undefined bits zero |
 /// | 92     | 4    | reserved         | u32       | zero                                     |
+/// | 96     | 8    | session          | u64       | the receiver's session nonce, as learnt from its status; 0: none yet |
 ///
-/// Status payload (n = 104, datagram 160 bytes), sent back to the console so the operator (or the
+/// Status payload (n = 112, datagram 168 bytes), sent back to the console so the operator (or the
 /// scripted operator) can align: state, reasons, the misalignment, the tool pose.
 ///
 /// | offset | size | field            | type      |                                          |
@@ -41,10 +42,16 @@
 /// | 48     | 24   | misalignment_rotvec | f64[3] | rotation to apply to the handle, in {M}, rad |
 /// | 72     | 24   | tool position    | f64[3]    | trocar frame, m                          |
 /// | 96     | 32   | tool orientation | f64[4]    | trocar frame, unit quaternion w,x,y,z    |
+/// | 128    | 8    | session          | u64       | the daemon's session nonce (random per start, never 0) |
 ///
 /// Authentication is a seam (`Authenticator`); auth.hpp implements HMAC-SHA-512-256 (libsodium
 /// crypto_auth) over bytes [0, 24 + n), the header included. The mac is the last 32 bytes; a 16-byte
 /// tag would use the first 16 and leave the rest zero.
+///
+/// Session: the receiver (laprobd's MasterReceiver) draws a random 64-bit nonce when it starts and
+/// sends it in every status datagram; the console copies the nonce of the last verified status into
+/// every master datagram (inside the mac). The receiver accepts only its current nonce, so a datagram
+/// recorded in an earlier session (another nonce) is refused as kWrongSession even by a fresh window.
 
 #include <array>
 #include <cstddef>
@@ -57,13 +64,13 @@ namespace laprob::teleop::wire {
 
 inline constexpr std::uint32_t kMasterMagic = 0x494D504Cu;  ///< bytes "LPMI" on the wire
 inline constexpr std::uint32_t kStatusMagic = 0x5354504Cu;  ///< bytes "LPTS" on the wire
-inline constexpr std::uint8_t kWireVersion = 1;             ///< bumped on any layout change
+inline constexpr std::uint8_t kWireVersion = 2;             ///< bumped on any layout change (2: session nonce)
 inline constexpr std::size_t kHeaderSize = 24;
 inline constexpr std::size_t kMacSize = 32;
-inline constexpr std::size_t kMasterPayloadSize = 72;
-inline constexpr std::size_t kStatusPayloadSize = 104;
-inline constexpr std::size_t kMasterDatagramSize = kHeaderSize + kMasterPayloadSize + kMacSize;  // 128
-inline constexpr std::size_t kStatusDatagramSize = kHeaderSize + kStatusPayloadSize + kMacSize;  // 160
+inline constexpr std::size_t kMasterPayloadSize = 80;
+inline constexpr std::size_t kStatusPayloadSize = 112;
+inline constexpr std::size_t kMasterDatagramSize = kHeaderSize + kMasterPayloadSize + kMacSize;  // 136
+inline constexpr std::size_t kStatusDatagramSize = kHeaderSize + kStatusPayloadSize + kMacSize;  // 168
 /// The largest datagram of this protocol: a receive buffer one byte larger detects oversize.
 inline constexpr std::size_t kMaxDatagramSize = kStatusDatagramSize;
 
@@ -81,7 +88,8 @@ inline constexpr std::size_t kMasterOrientation = 48;
 inline constexpr std::size_t kMasterGripper = 80;
 inline constexpr std::size_t kMasterButtons = 88;
 inline constexpr std::size_t kMasterReserved = 92;
-inline constexpr std::size_t kMasterMac = 96;
+inline constexpr std::size_t kMasterSession = 96;
+inline constexpr std::size_t kMasterMac = 104;
 inline constexpr std::size_t kStatusState = 24;
 inline constexpr std::size_t kStatusFollowing = 25;
 inline constexpr std::size_t kStatusReserved16 = 26;
@@ -92,7 +100,8 @@ inline constexpr std::size_t kStatusMisalignment = 40;
 inline constexpr std::size_t kStatusMisalignmentRotvec = 48;
 inline constexpr std::size_t kStatusToolPosition = 72;
 inline constexpr std::size_t kStatusToolOrientation = 96;
-inline constexpr std::size_t kStatusMac = 128;
+inline constexpr std::size_t kStatusSession = 128;
+inline constexpr std::size_t kStatusMac = 136;
 }  // namespace offset
 static_assert(offset::kMasterMac == kHeaderSize + kMasterPayloadSize, "master layout");
 static_assert(offset::kStatusMac == kHeaderSize + kStatusPayloadSize, "status layout");
@@ -140,8 +149,12 @@ enum class DecodeStatus : std::uint8_t {
   kSequenceJump = 18,        ///< forward jump above DecoderConfig::max_forward_jump (resyncs on the next)
   kTimestampBackwards = 19,  ///< newer sequence with an older timestamp
   kWrongSource = 20,         ///< receiver: source address is not the configured peer
+  kWrongSession = 21,        ///< authentic, but not the receiver's current session nonce (stale or none yet)
 };
-inline constexpr std::size_t kDecodeStatusCount = 21;
+inline constexpr std::size_t kDecodeStatusCount = 22;
+
+/// The session nonce of no session: a console that has not yet verified a status sends it.
+inline constexpr std::uint64_t kNoSession = 0;
 
 /// A short, stable name of a decode status.
 const char* to_string(DecodeStatus s);
@@ -166,6 +179,7 @@ struct Header {
 struct MasterPacket {
   Header header;
   MasterReading reading;
+  std::uint64_t session = kNoSession;  ///< the receiver's session nonce the sender believes current
 };
 
 /// The teleop status sent back to the console.
@@ -179,6 +193,7 @@ struct StatusPacket {
   Eigen::Vector3d misalignment_rotvec_master_rad = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_trocar_tool_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_trocar_tool = Eigen::Quaterniond::Identity();
+  std::uint64_t session = kNoSession;  ///< the daemon's session nonce (master datagrams must carry it)
 };
 
 using MasterDatagram = std::array<std::uint8_t, kMasterDatagramSize>;
