@@ -4,6 +4,7 @@
 
 daemon_config: config/sim.yaml   # the daemon as shipped; its response_compensation section is
                                  # replaced by the one below, and enabled per variant
+                                 # (scripts/experiments --daemon-config config/sim-ur5e.yaml: on the UR5e)
 seed: 1                          # everything random (operator waypoints, aim, tremor, ADC noise)
 
 # --- The machines' responses ---------------------------------------------------------------------

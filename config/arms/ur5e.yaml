@@ -3,6 +3,9 @@
 # kinematics and dynamics"): d1 0.1625, a2 -0.425, a3 -0.3922, d4 0.1333, d5 0.0997, d6 0.0996 m,
 # alpha 90 0 0 90 -90 0 deg. Limits +-360 deg, the elbow +-180 deg (as ur_description); 180 deg/s.
 # Six axes hold the six DOF of the RCM task exactly; there is no self-motion.
+# The whole simulated robot on it: config/sim-ur5e.yaml (scripts/run-sim --config config/sim-ur5e.yaml;
+# scripts/experiments --daemon-config config/sim-ur5e.yaml). Simulated: kinematics, limits, speeds,
+# a servo per joint; not modelled: its gravity and dynamics (zero torques), UR's own controller.
 name: ur5e
 kind: serial_dls
 dh_convention: standard

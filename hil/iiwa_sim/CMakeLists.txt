@@ -18,7 +18,8 @@ laprob_warnings(laprob_iiwa_sim)
 # The executable carries the library's name; its target name differs (targets are unique).
 add_executable(laprob_iiwa_sim_exe tools/iiwa_sim_main.cpp)
 set_target_properties(laprob_iiwa_sim_exe PROPERTIES OUTPUT_NAME laprob_iiwa_sim)
-target_link_libraries(laprob_iiwa_sim_exe PRIVATE laprob_iiwa_sim fmt::fmt)
+# laprob_daemon: the arm description reader (--arm, --daemon-config; issue 9).
+target_link_libraries(laprob_iiwa_sim_exe PRIVATE laprob_iiwa_sim laprob_daemon fmt::fmt)
 laprob_warnings(laprob_iiwa_sim_exe)
 
 find_package(Threads REQUIRED)

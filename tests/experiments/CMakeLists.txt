@@ -9,3 +9,11 @@ laprob_add_gtest(test_experiments
   LIBS laprob_experiments
   LABELS experiments)
 target_compile_definitions(test_experiments PRIVATE LAPROB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Experiment A on other driving mechanisms by configuration only (issue 9): the generic-DH iiwa and
+# the 6-axis UR5e (labels experiments, arms).
+laprob_add_gtest(test_experiments_arms
+  SOURCES test_arms.cpp
+  LIBS laprob_experiments
+  LABELS experiments arms)
+target_compile_definitions(test_experiments_arms PRIVATE LAPROB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

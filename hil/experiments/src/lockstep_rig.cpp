@@ -31,13 +31,17 @@ iiwa_sim::Config default_arm_sim_config() {
   return c;
 }
 
+iiwa_sim::Config arm_sim_for(const daemon::Config& config, const iiwa_sim::Config& arm) {
+  return config.mechanism ? iiwa_sim::with_arm(arm, *config.mechanism) : arm;
+}
+
 LockstepRig::LockstepRig(const daemon::Config& config, const iiwa_sim::Config& arm,
                          const wrist_node::NodeOptions& wrist, RigBus bus)
     : spec_(bus.spec.empty() ? "local:" + unique_bus_name() : bus.spec),
       node_bus_(open_bus(spec_, bus, false)),
       host_bus_(open_bus(spec_, bus, true)),
       node_(*node_bus_, wrist),
-      sim_(arm, &pipe_.b(), now_),
+      sim_(arm_sim_for(config, arm), &pipe_.b(), now_),
       core_(std::make_unique<daemon::Core>(config, pipe_.a(), *host_bus_)) {
   sim_.open_session();
 }

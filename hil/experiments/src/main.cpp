@@ -134,6 +134,10 @@ int main(int argc, char** argv) {
   int jobs = 2;
   app.add_option("--root", root, "repository root (for the daemon configuration the experiments file names)");
   app.add_option("--config", config_path, "experiments file (default ROOT/config/experiments.yaml)");
+  std::string daemon_config;
+  app.add_option("--daemon-config", daemon_config,
+                 "the daemon's configuration instead of the experiments file's daemon_config (relative to ROOT; "
+                 "e.g. config/sim-ur5e.yaml: the driving mechanism it names, arm simulator included)");
   app.add_option("--out", out_dir, "output directory (created)")->required();
   app.add_option("--seed", seed, "seed (overrides the file's)");
   app.add_option("--duration-a-s", duration_a, "experiment A's recorded duration (overrides the file's)");
@@ -147,7 +151,7 @@ int main(int argc, char** argv) {
 
   ex::ExperimentSetup setup;
   try {
-    setup = ex::load_setup(config_path, root);
+    setup = ex::load_setup(config_path, root, daemon_config);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "laprob_experiments: %s\n", e.what());
     return 2;

@@ -112,11 +112,12 @@ daemon::ResponseModel arm_model_for(const ArmResponse& arm) {
   return m;
 }
 
-ExperimentSetup load_setup(const std::string& path, const std::string& repo_root) {
+ExperimentSetup load_setup(const std::string& path, const std::string& repo_root, const std::string& daemon_config) {
   config::Section root = config::Section::load_file(path);
   ExperimentSetup s;
   s.source = path;
-  const std::string daemon_rel = root.text("daemon_config", std::string("config/sim.yaml"));
+  const std::string file_daemon = root.text("daemon_config", std::string("config/sim.yaml"));
+  const std::string daemon_rel = daemon_config.empty() ? file_daemon : daemon_config;
   s.daemon_config_path = daemon_rel.empty() || daemon_rel[0] == '/' ? daemon_rel : repo_root + "/" + daemon_rel;
   s.daemon = daemon::load_config(s.daemon_config_path);
   s.seed = static_cast<std::uint64_t>(root.integer("seed", 1, 0, 0x7FFFFFFF));

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include "laprob/common/arms/examples.hpp"
 
 namespace laprob::iiwa_sim {
 
@@ -25,6 +28,7 @@ ServoConfig servo_config(const Config& c) {
 Config sanitised(Config c) {
   c.send_period_ms = std::clamp(c.send_period_ms, 1, 10);
   c.receive_multiplier = std::max(c.receive_multiplier, 1);
+  c.joint_count = std::clamp(c.joint_count, 1, iiwa7::kNumJoints);
   return c;
 }
 
@@ -32,11 +36,52 @@ bool commanding(SessionState s) {
   return s == SessionState::kCommandingWait || s == SessionState::kCommandingActive;
 }
 
-fri::JointValues joint_values(const iiwa7::Joints& q) {
-  return fri::make_joint_values(q.data(), iiwa7::kNumJoints);
+fri::JointValues joint_values(const iiwa7::Joints& q, int n) {
+  return fri::make_joint_values(q.data(), static_cast<std::size_t>(n));
+}
+
+bool same_table(const arms::Description& a, const arms::Description& b) {
+  if (a.joint_count != b.joint_count || a.convention != b.convention) return false;
+  for (int i = 0; i < a.joint_count; ++i) {
+    const arms::DhJoint& x = a.joints[static_cast<std::size_t>(i)];
+    const arms::DhJoint& y = b.joints[static_cast<std::size_t>(i)];
+    if (x.type != y.type || std::abs(x.a_m - y.a_m) > 1e-9 || std::abs(x.alpha_rad - y.alpha_rad) > 1e-9 ||
+        std::abs(x.d_m - y.d_m) > 1e-9 || std::abs(x.theta_rad - y.theta_rad) > 1e-9) {
+      return false;
+    }
+  }
+  return a.T_base_chain.isApprox(b.T_base_chain, 1e-12) && a.T_chain_flange.isApprox(b.T_chain_flange, 1e-12);
 }
 
 }  // namespace
+
+Config with_arm(Config c, const arms::Description& d) {
+  if (d.kind == arms::Kind::kRemoteCentre || d.joint_count < 6 || d.joint_count > iiwa7::kNumJoints) {
+    throw std::invalid_argument("iiwa_sim: " + d.name + ": a serial arm of 6 or 7 joints only");
+  }
+  const int n = d.joint_count;
+  bool start_fits = n == c.joint_count;
+  for (int i = 0; i < n; ++i) {
+    const arms::DhJoint& j = d.joints[static_cast<std::size_t>(i)];
+    start_fits = start_fits && c.q_start_rad[i] >= j.min && c.q_start_rad[i] <= j.max;
+  }
+  // The slots beyond n: 0, never moved.
+  c.arm.q_min_rad.setZero();
+  c.arm.q_max_rad.setZero();
+  c.arm.qd_max_rad_s.setOnes();
+  iiwa7::Joints start = iiwa7::Joints::Zero();
+  for (int i = 0; i < n; ++i) {
+    const arms::DhJoint& j = d.joints[static_cast<std::size_t>(i)];
+    c.arm.q_min_rad[i] = j.min;
+    c.arm.q_max_rad[i] = j.max;
+    c.arm.qd_max_rad_s[i] = j.max_speed;
+    start[i] = start_fits ? c.q_start_rad[i] : d.home ? (*d.home)[i] : 0.5 * (j.min + j.max);
+  }
+  c.q_start_rad = start;
+  c.joint_count = n;
+  c.gravity_modelled = same_table(d, arms::iiwa7_r800(arms::Kind::kSerialDls));
+  return c;
+}
 
 iiwa7::Joints default_start_pose_rad() {
   return (iiwa7::Joints() << 10.0, 30.0, -10.0, -70.0, 15.0, 50.0, 20.0).finished() *
@@ -246,9 +291,9 @@ void Simulator::handle_command(std::int64_t arrival_ns) noexcept {
   rec.reflected = c.header.reflected_sequence_counter;
   rec.session = state_.session;
   if (c.command_data && c.command_data->joint_position &&
-      c.command_data->joint_position->count == iiwa7::kNumJoints) {
+      c.command_data->joint_position->count == config_.joint_count) {
     rec.has_position = true;
-    for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+    for (int i = 0; i < config_.joint_count; ++i) {
       rec.q_rad[i] = c.command_data->joint_position->value[static_cast<std::size_t>(i)];
     }
   }
@@ -293,7 +338,7 @@ void Simulator::handle_command(std::int64_t arrival_ns) noexcept {
 
   double excess = 0.0;
   int excess_joint = -1;
-  for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+  for (int i = 0; i < config_.joint_count; ++i) {
     const double e = std::max(config_.arm.q_min_rad[i] - rec.q_rad[i],
                               rec.q_rad[i] - config_.arm.q_max_rad[i]);
     if (e > excess) {
@@ -310,7 +355,7 @@ void Simulator::handle_command(std::int64_t arrival_ns) noexcept {
   if (have_last_command_) {
     double ratio = 0.0;
     int ratio_joint = -1;
-    for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+    for (int i = 0; i < config_.joint_count; ++i) {
       const double r =
           std::abs(rec.q_rad[i] - last_command_rad_[i]) / duration_s / config_.arm.qd_max_rad_s[i];
       if (r > ratio) {
@@ -339,7 +384,7 @@ void Simulator::check_arm_limits() noexcept {
   const iiwa7::Joints& qd = plant_.qd_rad_s();
   double speed_ratio = 0.0;
   int speed_joint = -1;
-  for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+  for (int i = 0; i < config_.joint_count; ++i) {
     const double r = std::abs(qd[i]) / config_.arm.qd_max_rad_s[i];
     if (r > speed_ratio) {
       speed_ratio = r;
@@ -350,7 +395,7 @@ void Simulator::check_arm_limits() noexcept {
   if (state_.safety != fri::SafetyState::kNormalOperation) {
     return;
   }
-  for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+  for (int i = 0; i < config_.joint_count; ++i) {
     if (q[i] < config_.arm.q_min_rad[i] - config_.position_tolerance_rad ||
         q[i] > config_.arm.q_max_rad[i] + config_.position_tolerance_rad) {
       safety_stop(StopReason::kPositionLimit, i);
@@ -445,29 +490,34 @@ void Simulator::build_message(std::int64_t send_ns) noexcept {
   m.header.reflected_sequence_counter = last_reflected_sequence_;
 
   fri::RobotInfo ri;
-  ri.number_of_joints = iiwa7::kNumJoints;
+  const int n = config_.joint_count;
+  ri.number_of_joints = n;
   ri.safety_state = state_.safety;
-  ri.drive_state_count = iiwa7::kNumJoints;
+  ri.drive_state_count = static_cast<std::uint8_t>(n);
   ri.drive_state.fill(state_.drives);
   ri.operation_mode = fri::OperationMode::kAutomaticMode;
   ri.control_mode = fri::ControlMode::kPosition;
   m.robot_info = ri;
 
-  const iiwa7::Joints gravity = gravity_torque_Nm(config_.gravity, state_.q_rad);
+  // Gravity: the iiwa's model, else not modelled (with_arm): zero.
+  const iiwa7::Joints gravity =
+      config_.gravity_modelled ? gravity_torque_Nm(config_.gravity, state_.q_rad) : iiwa7::Joints::Zero();
   iiwa7::Joints measured = gravity + tau_ext_;
   if (config_.torque_noise_Nm > 0.0) {
-    for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+    for (int i = 0; i < n; ++i) {
       measured[i] += config_.torque_noise_Nm * (2.0 * noise_rng_.uniform() - 1.0);
     }
   }
   state_.torque_Nm = measured;
 
   fri::MonitorData md;
-  md.measured_joint_position = joint_values(state_.q_rad);
-  md.measured_torque = joint_values(measured);
-  md.commanded_joint_position = joint_values(state_.commanded_rad);
-  md.commanded_torque = joint_values(gravity_torque_Nm(config_.gravity, plant_.reference_rad()));
-  md.external_torque = joint_values(tau_ext_);
+  md.measured_joint_position = joint_values(state_.q_rad, n);
+  md.measured_torque = joint_values(measured, n);
+  md.commanded_joint_position = joint_values(state_.commanded_rad, n);
+  md.commanded_torque = joint_values(config_.gravity_modelled ? gravity_torque_Nm(config_.gravity, plant_.reference_rad())
+                                                                : iiwa7::Joints::Zero(),
+                                     n);
+  md.external_torque = joint_values(tau_ext_, n);
   const std::int64_t stamp = std::max<std::int64_t>(0, send_ns + config_.timestamp_offset_ns);
   md.timestamp = fri::TimeStamp{static_cast<std::uint32_t>(stamp / 1'000'000'000),
                                 static_cast<std::uint32_t>(stamp % 1'000'000'000)};
@@ -481,7 +531,7 @@ void Simulator::build_message(std::int64_t send_ns) noexcept {
   m.connection_info = ci;
 
   fri::IpoData ipo;
-  ipo.joint_position = joint_values(state_.ipo_rad);
+  ipo.joint_position = joint_values(state_.ipo_rad, n);
   ipo.client_command_mode = fri::ClientCommandMode::kPosition;
   ipo.overlay_type = commanding(state_.session) ? fri::OverlayType::kJoint : fri::OverlayType::kNone;
   double tracking = 1.0;

@@ -8,10 +8,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
 
+#include "laprob/daemon/arm_config.hpp"
+#include "laprob/daemon/config.hpp"
 #include "laprob/fri/transport.hpp"
 #include "laprob/iiwa_sim/simulator.hpp"
 
@@ -56,6 +59,12 @@ Usage: laprob_iiwa_sim [options]
   --servo-delay-ms MS     servo transport delay (default 2)
   --no-auto-command       do not start commanding by itself when MONITORING_READY
   --seal                  append messageLength / messageChecksum to monitoring messages
+  --arm FILE              the arm from a driving-mechanism description (config/arms/*.yaml, issue 9):
+                          its joint count (6 or 7), limits and speeds, start at its home_deg; gravity
+                          is modelled only for the iiwa 7 R800's DH table (else torques carry the
+                          external torque only)
+  --daemon-config FILE    the arm of the daemon's configuration: its mechanism: section (as --arm);
+                          without one, the iiwa 7 R800 as by default
   --duration S            stop after S seconds (default 0: until SIGINT / SIGTERM)
   --stats-every S         print statistics every S seconds (default 1; 0: only at the end)
   --help                  this text
@@ -116,6 +125,7 @@ int main(int argc, char** argv) {
   std::string client_address = "127.0.0.1";
   double duration_s = 0.0;
   double stats_every_s = 1.0;
+  std::optional<laprob::arms::Description> arm;  // --arm / --daemon-config: else the R800
 
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -192,6 +202,18 @@ int main(int argc, char** argv) {
       config.auto_command = false;
     } else if (arg == "--seal") {
       config.seal_messages = true;
+    } else if (arg == "--arm" || arg == "--daemon-config") {
+      const char* v = value();
+      try {
+        if (arg == "--arm") {
+          arm = laprob::daemon::load_arm_description(v);
+        } else {
+          arm = laprob::daemon::load_config(v).mechanism;
+        }
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "laprob_iiwa_sim: %s\n", e.what());
+        return 2;
+      }
     } else if (arg == "--duration") {
       const char* v = value();
       if (!parse_double(v, &d) || d < 0.0) bad(v);
@@ -208,6 +230,17 @@ int main(int argc, char** argv) {
   if (!laprob::fri::parse_ipv4(client_address, &config.client.address)) {
     std::fprintf(stderr, "laprob_iiwa_sim: not an IPv4 address: '%s'\n", client_address.c_str());
     return 2;
+  }
+
+  if (arm) {
+    try {
+      config = laprob::iiwa_sim::with_arm(config, *arm);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "laprob_iiwa_sim: %s\n", e.what());
+      return 2;
+    }
+    std::fprintf(stderr, "laprob_iiwa_sim: arm %s: %d joints, gravity %s\n", arm->name.c_str(), config.joint_count,
+                 config.gravity_modelled ? "modelled (iiwa 7 R800)" : "not modelled (torques: external only)");
   }
 
   std::string error;

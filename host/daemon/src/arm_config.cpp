@@ -179,10 +179,9 @@ arms::Description read_mechanism(config::Section s, const std::string& source) {
                                         arms::to_string(check.error)));
     }
   }
-  if (d.joint_count != iiwa7::kNumJoints) {
+  if (d.joint_count < 6 || d.joint_count > iiwa7::kNumJoints) {
     throw s.error(s.has("file") ? "file" : "joints",
-                  fmt::format("{} has {} joints; the daemon's arm link (FRI) drives {}", d.name, d.joint_count,
-                              iiwa7::kNumJoints));
+                  fmt::format("{} has {} joints; the daemon's arm link (FRI) drives 6 or 7", d.name, d.joint_count));
   }
   return d;
 }

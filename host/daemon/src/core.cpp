@@ -36,8 +36,11 @@ void put_vec(const Eigen::Vector3d& v, double out[3]) {
 
 std::int64_t utime(std::int64_t ns) { return ns / 1000; }
 
-// The FRI arm's 7 joints as the mechanism's joint vector (build_mechanism: 7 joints) and back.
-arms::Joints to_mechanism(const iiwa7::Joints& q) { return arms::Joints(q); }
+// The FRI arm's joint slots (7; a 6-axis arm leaves the last at 0) as the mechanism's joint vector
+// (build_mechanism: 6 or 7 joints) and back.
+arms::Joints to_mechanism(const arms::Mechanism& m, const iiwa7::Joints& q) {
+  return arms::Joints(q.head(m.joint_count()));
+}
 iiwa7::Joints to_fri(const arms::Joints& q) {
   iiwa7::Joints j = iiwa7::Joints::Zero();
   for (int i = 0; i < std::min<int>(iiwa7::kNumJoints, static_cast<int>(q.size())); ++i) j[i] = q[i];
@@ -69,7 +72,7 @@ const char* to_string(Result r) {
 Core::Core(const Config& config, fri::DatagramTransport& arm, can::Transport& wrist)
     : config_(config),
       mechanism_(build_mechanism(config_)),
-      fri_(config_.arm.client, &arm),
+      fri_(arm_link_config(config_, mechanism_), &arm),  // the guard on the mechanism's joints and limits
       link_(wrist, config_.wrist.link),
       home_(config_.wrist.home_enable),
       pipeline_(config_.teleop),
@@ -91,7 +94,7 @@ Core::Core(const Config& config, fri::DatagramTransport& arm, can::Transport& wr
 }
 
 Eigen::Isometry3d Core::measured_tip(const iiwa7::Joints& q, const wrist::Task<double>& x) const {
-  return mechanism_.shaft_pose(to_mechanism(q)) * ee_to_tip(config_.instrument.exact, x);
+  return mechanism_.shaft_pose(to_mechanism(mechanism_, q)) * ee_to_tip(config_.instrument.exact, x);
 }
 
 void Core::event(std::int8_t kind, std::int8_t severity, const char* source, const std::string& reason, Output& out) {
@@ -304,7 +307,7 @@ bool Core::start_approach(Output& out) {
   // seed), else from its default (closed form: (+1, +1, +1); DLS: the description's home).
   arms::Request req;
   req.T_trocar_ee = exact::end_effector_pose(config_.instrument.exact, sol.q);
-  req.seed = to_mechanism(q_meas_);
+  req.seed = to_mechanism(mechanism_, q_meas_);
   arms::Solution arm;
   arms::Result ar = mechanism_.solve(req, arm);
   if (!ar.ok()) {
@@ -324,7 +327,7 @@ bool Core::start_approach(Output& out) {
   arm_angle_cmd_ = arm.arm_angle_rad.value_or(0.0);
   double duration = 0.5;
   const double f = config_.state_machine.approach_speed_fraction;
-  for (int i = 0; i < 7; ++i) {
+  for (int i = 0; i < mechanism_.joint_count(); ++i) {
     // Minimum jerk: peak speed 1.875 x mean speed.
     duration = std::max(duration, 1.875 * std::abs(approach_to_[i] - approach_from_[i]) / (f * mechanism_.limits().max_speed[i]));
   }
@@ -472,9 +475,9 @@ bool Core::control(const Input& in, Output& out) {
     arms::Request req;
     req.T_trocar_ee = exact::end_effector_pose(ec, q_inst);
     if (have_q_cmd_) {
-      req.previous = to_mechanism(q_cmd_);
+      req.previous = to_mechanism(mechanism_, q_cmd_);
     } else if (have_q_meas_ && mechanism_.kind() != arms::Kind::kIiwa7ClosedForm) {
-      req.seed = to_mechanism(q_meas_);
+      req.seed = to_mechanism(mechanism_, q_meas_);
     }
     const arms::Result ar = mechanism_.solve(req, arm);
     stats_.mechanism_iterations += static_cast<std::uint64_t>(ar.iterations);
@@ -606,6 +609,7 @@ void Core::report(const Input& in, Output& out) {
   std::copy(vi_cmd, vi_cmd + 6, rs.vi_q_cmd);
   put_vec(tip_target_.translation(), rs.tip_pos_cmd_m);
   put_quat(tip_target_.linear(), rs.tip_quat_cmd);
+  rs.arm_joint_count = static_cast<std::int8_t>(mechanism_.joint_count());  // slots beyond it: 0
   for (int i = 0; i < 7; ++i) {
     rs.arm_q_cmd_rad[i] = q_cmd_[i];
     rs.arm_q_meas_rad[i] = q_meas_[i];
@@ -629,7 +633,7 @@ void Core::report(const Input& in, Output& out) {
   }
   out.measured_valid = have_q_meas_;
   if (have_q_meas_) {
-    const Eigen::Isometry3d T_ee = mechanism_.shaft_pose(to_mechanism(q_meas_));
+    const Eigen::Isometry3d T_ee = mechanism_.shaft_pose(to_mechanism(mechanism_, q_meas_));
     const vlri::Joints vm = shaft_from_ee(T_ee, ec.shaft_length_m);
     double am_alpha = 0.0, am_beta = 0.0;
     exact::vlri_from_task(ec, x_meas_, am_alpha, am_beta);
@@ -670,7 +674,7 @@ void Core::report(const Input& in, Output& out) {
       // The wrist's estimate is local to the tip (no trocar friction, no arm model error): it
       // replaces the arm's force; the torque stays the arm's.
       const Eigen::Vector3d f_b(ns.tip_force.value.fx_N, ns.tip_force.value.fy_N, ns.tip_force.value.fz_N);
-      const Eigen::Matrix3d R_trocar_b = mechanism_.shaft_pose(to_mechanism(q_meas_)).linear() *
+      const Eigen::Matrix3d R_trocar_b = mechanism_.shaft_pose(to_mechanism(mechanism_, q_meas_)).linear() *
                                          exact::base_in_frame4(ec).linear();
       wrench.head<3>() = R_trocar_b * f_b;
     }
@@ -755,7 +759,7 @@ Result Core::update(const Input& in, Output& out) {
   const fri::RxResult rx = fri_.receive(now_ns_);
   if (rx == fri::RxResult::kNewMessage && fri_.message().monitor_data) {
     const auto& md = *fri_.message().monitor_data;
-    if (auto q = fri::to_joints(md.measured_joint_position)) {
+    if (auto q = fri::to_joints(md.measured_joint_position, fri_.joint_count())) {
       if (have_q_meas_ && now_ns_ > q_meas_ns_) {
         qd_meas_max_rad_s_ = (*q - q_meas_).cwiseAbs().maxCoeff() / (static_cast<double>(now_ns_ - q_meas_ns_) * kNsToS);
       }
@@ -763,7 +767,7 @@ Result Core::update(const Input& in, Output& out) {
       q_meas_ = *q;
       have_q_meas_ = true;
     }
-    if (auto t = fri::to_joints(md.external_torque)) {
+    if (auto t = fri::to_joints(md.external_torque, fri_.joint_count())) {
       tau_ext_ = *t;
       have_tau_ext_ = true;
     }

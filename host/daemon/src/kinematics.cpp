@@ -74,7 +74,8 @@ Eigen::Matrix<double, 6, 1> tip_wrench_from_joint_torques(const rcm::Config& cfg
 
 Eigen::Matrix<double, 6, 7> arm_tip_jacobian(const arms::Mechanism& mechanism, const Eigen::Isometry3d& T_ee_tip,
                                              const iiwa7::Joints& q) {
-  return tip_jacobian([&](const iiwa7::Joints& x) { return mechanism.flange_pose(arms::Joints(x)); },
+  // A 6-axis arm: the 7th slot moves nothing (its column is 0).
+  return tip_jacobian([&](const iiwa7::Joints& x) { return mechanism.flange_pose(arms::Joints(x.head(mechanism.joint_count()))); },
                       mechanism.mount().T_flange_ee * T_ee_tip, q);
 }
 

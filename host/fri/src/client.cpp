@@ -32,19 +32,19 @@ bool at_least_good(ConnectionQuality q) { return q >= ConnectionQuality::kGood; 
 
 }  // namespace
 
-std::optional<iiwa7::Joints> to_joints(const std::optional<JointValues>& values) noexcept {
-  if (!values || values->count != iiwa7::kNumJoints) {
+std::optional<iiwa7::Joints> to_joints(const std::optional<JointValues>& values, int joint_count) noexcept {
+  if (!values || joint_count < 1 || joint_count > iiwa7::kNumJoints || values->count != joint_count) {
     return std::nullopt;
   }
-  iiwa7::Joints q;
-  for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+  iiwa7::Joints q = iiwa7::Joints::Zero();
+  for (int i = 0; i < joint_count; ++i) {
     q[i] = values->value[static_cast<std::size_t>(i)];
   }
   return q;
 }
 
-JointValues to_joint_values(const iiwa7::Joints& q) noexcept {
-  return make_joint_values(q.data(), iiwa7::kNumJoints);
+JointValues to_joint_values(const iiwa7::Joints& q, int joint_count) noexcept {
+  return make_joint_values(q.data(), static_cast<std::size_t>(std::clamp(joint_count, 0, iiwa7::kNumJoints)));
 }
 
 Client::Client(const ClientConfig& config, DatagramTransport* transport)
@@ -233,11 +233,11 @@ TxResult Client::answer(const Command& command, std::int64_t now_ns) noexcept {
   const SessionState session = session_of(message_);
   const MonitorData* md = message_.monitor_data ? &*message_.monitor_data : nullptr;
   const std::optional<iiwa7::Joints> ipo =
-      message_.ipo_data ? to_joints(message_.ipo_data->joint_position) : std::nullopt;
+      message_.ipo_data ? to_joints(message_.ipo_data->joint_position, joint_count()) : std::nullopt;
   const std::optional<iiwa7::Joints> measured =
-      md != nullptr ? to_joints(md->measured_joint_position) : std::nullopt;
+      md != nullptr ? to_joints(md->measured_joint_position, joint_count()) : std::nullopt;
   const std::optional<iiwa7::Joints> commanded =
-      md != nullptr ? to_joints(md->commanded_joint_position) : std::nullopt;
+      md != nullptr ? to_joints(md->commanded_joint_position, joint_count()) : std::nullopt;
 
   if (session == SessionState::kCommandingWait) {
     // Echo the IPO position (through the guard's seed: clamped into the limits if it is not in).
@@ -246,7 +246,7 @@ TxResult Client::answer(const Command& command, std::int64_t now_ns) noexcept {
       guard_.seed(*start, &guard_report_);
       if (guard_.seeded()) {
         command_.command_data = CommandData{};
-        command_.command_data->joint_position = to_joint_values(guard_.last_rad());
+        command_.command_data->joint_position = to_joint_values(guard_.last_rad(), joint_count());
       }
     }
   } else if (session == SessionState::kCommandingActive) {
@@ -266,7 +266,7 @@ TxResult Client::answer(const Command& command, std::int64_t now_ns) noexcept {
       const iiwa7::Joints q = guard_.step(target, command_period_s(), &guard_report_);
       guard_report_.seeded = seeded_now;
       command_.command_data = CommandData{};
-      command_.command_data->joint_position = to_joint_values(q);
+      command_.command_data->joint_position = to_joint_values(q, joint_count());
       if (guard_report_.limited()) {
         raise(LinkEvent::kGuardLimited);
       }

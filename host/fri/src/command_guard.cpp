@@ -40,6 +40,9 @@ double stopping_step(double distance_rad, double delta_rad) {
 // positions (about 1e-13 rad/s at 1 ms), so a target exactly on a limit must not count as beyond.
 constexpr double kSlack = 1e-9;
 
+// The joints the guard limits (GuardConfig::joint_count, within 1..7).
+int active_joints(const GuardConfig& c) { return std::clamp(c.joint_count, 1, iiwa7::kNumJoints); }
+
 }  // namespace
 
 void CommandGuard::seed(const iiwa7::Joints& q_rad, GuardReport* report) noexcept {
@@ -47,8 +50,10 @@ void CommandGuard::seed(const iiwa7::Joints& q_rad, GuardReport* report) noexcep
   GuardReport& r = report != nullptr ? *report : local;
   r = GuardReport{};
   r.seeded = true;
-  iiwa7::Joints q = q_rad;
-  for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+  const int n = active_joints(*config_);
+  iiwa7::Joints q = iiwa7::Joints::Zero();
+  q.head(n) = q_rad.head(n);
+  for (int i = 0; i < n; ++i) {
     if (!std::isfinite(q[i])) {
       // A non-finite start position cannot be commanded from; stay unseeded.
       r.refused_non_finite = true;
@@ -102,6 +107,7 @@ iiwa7::Joints CommandGuard::step(const iiwa7::Joints* target_rad, double dt_s,
 
   const iiwa7::Config& arm = config_->arm;
   const iiwa7::Joints q_prev = q_last_rad_;
+  const int n = active_joints(*config_);
 
   // 1. Refusals: no target, a non-finite joint, or a jump of the target stream -> hold (brake to
   // rest). A jump is far from the last command AND from the last accepted target: the guard's own
@@ -109,13 +115,14 @@ iiwa7::Joints CommandGuard::step(const iiwa7::Joints* target_rad, double dt_s,
   bool accepted = false;
   if (target_rad == nullptr) {
     r.refused_missing = true;
-  } else if (!target_rad->allFinite()) {
+  } else if (!target_rad->head(n).allFinite()) {
     r.refused_non_finite = true;
   } else {
-    const iiwa7::Joints from_command = ((*target_rad) - q_prev).cwiseAbs();
+    const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, iiwa7::kNumJoints, 1> from_command =
+        (target_rad->head(n) - q_prev.head(n)).cwiseAbs();
     Eigen::Index joint = 0;
-    const double jump_rad =
-        std::min(from_command.maxCoeff(&joint), ((*target_rad) - target_last_rad_).cwiseAbs().maxCoeff());
+    const double jump_rad = std::min(from_command.maxCoeff(&joint),
+                                     (target_rad->head(n) - target_last_rad_.head(n)).cwiseAbs().maxCoeff());
     r.jump_joint = static_cast<int>(joint);
     if (jump_rad > config_->refuse_distance_rad) {
       r.refused_distance = true;
@@ -127,7 +134,7 @@ iiwa7::Joints CommandGuard::step(const iiwa7::Joints* target_rad, double dt_s,
   }
 
   iiwa7::Joints q_out = q_prev;
-  for (int i = 0; i < iiwa7::kNumJoints; ++i) {
+  for (int i = 0; i < n; ++i) {
     const double a = config_->qdd_max_rad_s2[i];
     const double v_max = arm.qd_max_rad_s[i];
     const double dv = a * dt_s;               // largest velocity change per cycle
@@ -203,7 +210,8 @@ iiwa7::Joints CommandGuard::step(const iiwa7::Joints* target_rad, double dt_s,
   qd_last_rad_s_ = (q_out - q_prev) / dt_s;
   q_last_rad_ = q_out;
   if (accepted) {
-    target_last_rad_ = *target_rad;
+    target_last_rad_.setZero();
+    target_last_rad_.head(n) = target_rad->head(n);
     target_continuous_ = true;
     refused_in_row_ = 0;
   } else {

@@ -108,9 +108,9 @@ TEST(DaemonMechanism, ConfigErrorsNameFileLineAndKey) {
   expect_error("mechanism:\n  file: arms/iiwa7_r800.yaml\n  kind: newton\n", "mechanism.kind", 3, "serial_dls");
   // A missing file.
   expect_error("mechanism:\n  file: arms/nonexistent.yaml\n", "mechanism.file", 2, "nonexistent.yaml");
-  // The 6-axis UR5e and the 4-joint PSM-like mechanism: the FRI arm link drives 7 joints.
-  expect_error("mechanism:\n  file: arms/ur5e.yaml\n", "mechanism.file", 2, "6 joints");
+  // The 4-joint PSM-like mechanism: the FRI arm link drives 6 or 7 joints (the UR5e's 6 are fine).
   expect_error("mechanism:\n  file: arms/psm_like.yaml\n", "mechanism.file", 2, "4 joints");
+  EXPECT_EQ(load_config_string("mechanism:\n  file: arms/ur5e.yaml\n", source_path("config/x.yaml")).mechanism->joint_count, 6);
   // The closed form on a table that is not the iiwa's.
   expect_error("mechanism:\n  file: arms/ur5e.yaml\n  kind: iiwa7_closed_form\n", "mechanism.kind", 3,
                "iiwa7_closed_form refuses");
@@ -135,10 +135,10 @@ TEST(DaemonMechanism, ConfigErrorsNameFileLineAndKey) {
   expect_error(head + "    j1: {alpha_deg: -90.0, d_m: 0.34, min_deg: -10.0, max_deg: 10.0, max_speed_deg_s: 98.0, "
                       "gain: 1.0}\n" + joints,
                "mechanism.joints.j1.gain", 5, "unknown key");
-  // Six joints inline: the FRI arm needs seven.
+  // Five joints inline: a serial arm has 6 or 7.
   expect_error(head + "    j1: {alpha_deg: -90.0, d_m: 0.34, min_deg: -10.0, max_deg: 10.0, max_speed_deg_s: 98.0}\n" +
-                   joints.substr(0, joints.rfind("    j7")),
-               "mechanism.joints", 5, "6 joints");  // a section's line is that of its first entry
+                   joints.substr(0, joints.rfind("    j6")),
+               "mechanism.joints", 5, "5 joints");  // a section's line is that of its first entry
 }
 
 // ---- the simulated robot ---------------------------------------------------------------------
@@ -146,6 +146,9 @@ TEST(DaemonMechanism, ConfigErrorsNameFileLineAndKey) {
 struct Tracking {
   std::uint64_t n = 0;
   double sq = 0.0, tip_max = 0.0, model_max = 0.0, rcm_max = 0.0;
+  double rcm_cmd_max = 0.0;  // trocar to shaft line, FK of the commanded joints (the IK's own RCM)
+  int arm_joint_count = 0;   // lcmt_robot_state.arm_joint_count
+  double slot7_max = 0.0;    // largest |7th slot| commanded or measured (0 on a 6-axis arm)
   std::uint64_t ik_refused = 0;
   double dls_iterations_per_cycle = 0.0;
   double update_us_mean = 0.0;  // wall clock per Core::update while following (printed only)
@@ -172,6 +175,13 @@ Tracking run_script(const Config& cfg, const char* name) {
       t.tip_max = std::max(t.tip_max, o.tip_error_m);
       t.model_max = std::max(t.model_max, o.tip_model_error_m);
       t.rcm_max = std::max(t.rcm_max, o.rcm_error_m);
+      const arms::Mechanism& m = r.core().mechanism();
+      t.rcm_cmd_max = std::max(t.rcm_cmd_max, m.rcm_error_m(arms::Joints(o.arm_q_cmd_rad.head(m.joint_count()))));
+      t.arm_joint_count = o.robot_state.arm_joint_count;
+      if (m.joint_count() < 7) {
+        t.slot7_max = std::max({t.slot7_max, std::abs(o.robot_state.arm_q_cmd_rad[6]),
+                                std::abs(o.robot_state.arm_q_meas_rad[6]), std::abs(r.sim().state().q_rad[6])});
+      }
       update_s += std::chrono::duration<double>(t1 - t0).count();
     }
   }
@@ -181,9 +191,10 @@ Tracking run_script(const Config& cfg, const char* name) {
                                std::max(1.0, static_cast<double>(r.core().stats().following_cycles));
   t.update_us_mean = t.n ? 1e6 * update_s / static_cast<double>(t.n) : 0.0;
   std::printf("mechanism %s: following %.2f s, tip error rms %.4f mm max %.4f mm, model error max %.2e mm, "
-              "RCM error max %.5f mm, ik refused %llu, DLS iterations %.2f/cycle, rig cycle %.1f us\n",
+              "RCM error max %.5f mm (commanded joints %.2e mm), ik refused %llu, DLS iterations %.2f/cycle, "
+              "rig cycle %.1f us\n",
               name, static_cast<double>(t.n) * 1e-3, t.rms() * 1e3, t.tip_max * 1e3, t.model_max * 1e3,
-              t.rcm_max * 1e3, static_cast<unsigned long long>(t.ik_refused), t.dls_iterations_per_cycle,
+              t.rcm_max * 1e3, t.rcm_cmd_max * 1e3, static_cast<unsigned long long>(t.ik_refused), t.dls_iterations_per_cycle,
               t.update_us_mean);
   return t;
 }
@@ -207,9 +218,65 @@ TEST(DaemonMechanism, SimulatedRobotFollowsWithTheGenericDhIiwaByConfigurationOn
   EXPECT_NEAR(g.tip_max, cf.tip_max, 0.1 * cf.tip_max + 10e-6);
   EXPECT_LT(g.rcm_max, cf.rcm_max + 10e-6);
   EXPECT_EQ(g.ik_refused, cf.ik_refused);
+  EXPECT_LE(g.rcm_cmd_max, 1e-6);
+  EXPECT_EQ(g.arm_joint_count, 7);
   // Warm-started each cycle from the last joints: a few iterations, far under the budget.
   EXPECT_GT(g.dls_iterations_per_cycle, 0.0);
   EXPECT_LT(g.dls_iterations_per_cycle, 6.0);
+}
+
+TEST(DaemonMechanism, Ur5eConfigDrivesSixJointsThroughTheArmLink) {
+  const Config u = load_config(source_path("config/sim-ur5e.yaml"));
+  ASSERT_TRUE(u.mechanism.has_value());
+  EXPECT_EQ(u.mechanism->name, "ur5e");
+  const arms::AnyMechanism m = build_mechanism(u);
+  EXPECT_EQ(m.kind(), arms::Kind::kSerialDls);
+  EXPECT_EQ(m.joint_count(), 6);
+  // The command guard on the UR5e's 6 joints, its limits and speeds; the 7th slot held at 0.
+  const fri::ClientConfig f = arm_link_config(u, m);
+  EXPECT_EQ(f.guard.joint_count, 6);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_DOUBLE_EQ(f.guard.arm.q_min_rad[i], m.limits().min[i]);
+    EXPECT_DOUBLE_EQ(f.guard.arm.q_max_rad[i], m.limits().max[i]);
+    EXPECT_DOUBLE_EQ(f.guard.arm.qd_max_rad_s[i], m.limits().max_speed[i]);
+  }
+  EXPECT_NEAR(f.guard.arm.q_max_rad[2], 3.14159265358979323846, 1e-12);  // the elbow: +-180 deg
+  EXPECT_EQ(f.guard.arm.q_min_rad[6], 0.0);
+  EXPECT_EQ(f.guard.arm.q_max_rad[6], 0.0);
+  // The simulated arm from the same description (the rig's arm_sim_for): 6 joints, the home pose,
+  // gravity not modelled; the iiwa's description keeps the iiwa simulator as it was.
+  const iiwa_sim::Config a = experiments::arm_sim_for(u, sim_arm_config());
+  EXPECT_EQ(a.joint_count, 6);
+  EXPECT_FALSE(a.gravity_modelled);
+  EXPECT_NEAR(a.q_start_rad[1], -0.5 * 3.14159265358979323846, 1e-12);
+  EXPECT_EQ(a.q_start_rad[6], 0.0);
+  const iiwa_sim::Config g = experiments::arm_sim_for(load_config(source_path("config/sim-generic-iiwa.yaml")),
+                                                      sim_arm_config());
+  EXPECT_EQ(g.joint_count, 7);
+  EXPECT_TRUE(g.gravity_modelled);
+  EXPECT_LT((g.q_start_rad - sim_arm_config().q_start_rad).norm(), 1e-15);
+  EXPECT_LT((g.arm.q_max_rad - sim_arm_config().arm.q_max_rad).norm(), 1e-12);
+  EXPECT_LT((g.arm.qd_max_rad_s - sim_arm_config().arm.qd_max_rad_s).norm(), 1e-12);
+}
+
+TEST(DaemonMechanism, SimulatedRobotFollowsWithTheUr5eByConfigurationOnly) {
+  const Config u = load_config(source_path("config/sim-ur5e.yaml"));
+  Rig r(u);
+  EXPECT_EQ(r.sim().config().joint_count, 6);
+  const Tracking t = run_script(u, "serial_dls (ur5e)");
+  // The same script, bounds and RCM as the iiwa's (the arm simulator's servo is the same; the arm
+  // link carries 6 joints).
+  EXPECT_GT(t.n, 15000u);
+  EXPECT_LT(t.rms(), 0.4e-3);
+  EXPECT_LT(t.tip_max, 1.0e-3);
+  EXPECT_LT(t.model_max, 1e-8);
+  EXPECT_LT(t.rcm_max, 0.05e-3);   // measured: the servo's lag (the iiwa's: ~1 um)
+  EXPECT_LE(t.rcm_cmd_max, 1e-6);  // the joint targets hold the RCM (issue 9: <= 1e-6 m)
+  EXPECT_EQ(t.arm_joint_count, 6);
+  EXPECT_EQ(t.slot7_max, 0.0);     // the 7th slot: never commanded, never moved
+  EXPECT_EQ(t.ik_refused, 0u);
+  EXPECT_GT(t.dls_iterations_per_cycle, 0.0);
+  EXPECT_LT(t.dls_iterations_per_cycle, 6.0);
 }
 
 }  // namespace

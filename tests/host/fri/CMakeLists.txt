@@ -23,3 +23,10 @@ laprob_add_gtest(test_fri_loopback
   SOURCES test_fri_loopback.cpp
   LIBS laprob_iiwa_sim
   LABELS fri)
+
+# The arm link with a 6-axis arm (issue 9): codec, guard, client against the simulator with the
+# UR5e's joints (labels fri, arms).
+laprob_add_gtest(test_fri_six_joints
+  SOURCES test_fri_six_joints.cpp
+  LIBS laprob_iiwa_sim
+  LABELS fri arms)

@@ -11,7 +11,7 @@ laprob_add_gtest(test_telemetry_lcmtypes SOURCES test_lcmtypes.cpp LIBS laprob_t
 laprob_add_gtest(test_telemetry_publisher SOURCES test_publisher.cpp LIBS laprob_telemetry
                  LABELS ${tlm_labels})
 laprob_add_gtest(test_telemetry_log2csv SOURCES test_log_to_csv.cpp LIBS laprob_telemetry
-                 LABELS ${tlm_labels})
+                 LABELS ${tlm_labels} arms)  # arms: the 6-joint arm's robot state (issue 9)
 target_compile_definitions(test_telemetry_log2csv PRIVATE LAPROB_LOG2CSV="$<TARGET_FILE:laprob_log2csv>")
 add_dependencies(test_telemetry_log2csv laprob_log2csv)
 

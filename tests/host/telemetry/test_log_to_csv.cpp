@@ -48,7 +48,7 @@ const char* const kRobotStateHeader =
     "tip_pos_cmd_m_0,tip_pos_cmd_m_1,tip_pos_cmd_m_2,tip_quat_cmd_0,tip_quat_cmd_1,tip_quat_cmd_2,"
     "tip_quat_cmd_3,tip_pos_meas_m_0,tip_pos_meas_m_1,tip_pos_meas_m_2,tip_quat_meas_0,"
     "tip_quat_meas_1,tip_quat_meas_2,tip_quat_meas_3,tip_pos_error_m,tip_rot_error_rad,rcm_error_m,"
-    "arm_q_cmd_rad_0,arm_q_cmd_rad_1,arm_q_cmd_rad_2,arm_q_cmd_rad_3,arm_q_cmd_rad_4,arm_q_cmd_rad_5,"
+    "arm_joint_count,arm_q_cmd_rad_0,arm_q_cmd_rad_1,arm_q_cmd_rad_2,arm_q_cmd_rad_3,arm_q_cmd_rad_4,arm_q_cmd_rad_5,"
     "arm_q_cmd_rad_6,arm_q_meas_rad_0,arm_q_meas_rad_1,arm_q_meas_rad_2,arm_q_meas_rad_3,"
     "arm_q_meas_rad_4,arm_q_meas_rad_5,arm_q_meas_rad_6,arm_angle_cmd_rad,arm_angle_meas_rad,"
     "wrist_bend_cmd_rad_0,wrist_bend_cmd_rad_1,wrist_thrust_cmd_m,wrist_grip_cmd_rad,"
@@ -224,6 +224,48 @@ TEST_F(LogToCsv, ExactHeadersAndValues) {
   // the header and the generated column list agree with the rows
   EXPECT_EQ(tlm::csv_header_line(tlm::csv_columns<laprob::lcmt_robot_state>()), kRobotStateHeader);
   EXPECT_EQ(std::count(rs[1].begin(), rs[1].end(), ','), std::count(rs[0].begin(), rs[0].end(), ','));
+}
+
+// A 6-axis driving mechanism (issue 9): arm_joint_count 6, the first 6 slots of the [7] joint
+// arrays carry the joints and the 7th is 0; round trip through LCM encoding, the log and the CSV.
+TEST_F(LogToCsv, SixJointArmRoundTripsWithItsJointCount) {
+  laprob::lcmt_robot_state in = robot_state(5);
+  in.arm_joint_count = 6;
+  for (int i = 0; i < 6; ++i) {
+    in.arm_q_cmd_rad[i] = 0.125 * (i + 1);
+    in.arm_q_meas_rad[i] = -0.25 * (i + 1);
+  }
+  const std::vector<std::uint8_t> buf = encode(in);
+  laprob::lcmt_robot_state out{};
+  ASSERT_EQ(out.decode(buf.data(), 0, static_cast<int>(buf.size())), static_cast<int>(buf.size()));
+  EXPECT_EQ(out.arm_joint_count, 6);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_EQ(out.arm_q_cmd_rad[i], in.arm_q_cmd_rad[i]);
+    EXPECT_EQ(out.arm_q_meas_rad[i], in.arm_q_meas_rad[i]);
+  }
+  EXPECT_EQ(out.arm_q_cmd_rad[6], 0.0);
+  {
+    LogWriter w(log_path());
+    w.add("LAPROB_ROBOT_STATE", 1, in);
+  }
+  const tlm::LogToCsvReport r = tlm::log_to_csv(log_path(), out_dir());
+  EXPECT_EQ(r.decoded, 1u);
+  const auto rows = read_lines(csv("LAPROB_ROBOT_STATE"));
+  ASSERT_EQ(rows.size(), 2u);
+  const std::string cols = "arm_joint_count,arm_q_cmd_rad_0";
+  const std::size_t at = rows[0].find(cols);
+  ASSERT_NE(at, std::string::npos);
+  const auto column = static_cast<std::size_t>(std::count(rows[0].begin(), rows[0].begin() + static_cast<long>(at), ','));
+  std::vector<std::string> cells;
+  std::string cell;
+  for (std::istringstream row(rows[1]); std::getline(row, cell, ',');) cells.push_back(cell);
+  ASSERT_GT(cells.size(), column + 14);
+  EXPECT_EQ(cells[column], "6");
+  EXPECT_EQ(cells[column + 1], "0.125");
+  EXPECT_EQ(cells[column + 6], "0.75");
+  EXPECT_EQ(cells[column + 7], "0");  // the 7th slot of arm_q_cmd_rad
+  EXPECT_EQ(cells[column + 8], "-0.25");
+  EXPECT_EQ(cells[column + 14], "0");  // ... of arm_q_meas_rad
 }
 
 TEST_F(LogToCsv, LogUtimeColumn) {

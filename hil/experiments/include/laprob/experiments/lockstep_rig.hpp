@@ -35,6 +35,11 @@ namespace laprob::experiments {
 /// The simulator's settings for the rig: the client on the MemoryPipe's end a, commanding on.
 iiwa_sim::Config default_arm_sim_config();
 
+/// The arm simulator for the daemon configuration's driving mechanism (issue 9): `arm` as given
+/// without a `mechanism:` section (the iiwa closed form), else iiwa_sim::with_arm(arm, mechanism):
+/// the simulated arm has the daemon's joints, limits and speeds. The rig applies it.
+iiwa_sim::Config arm_sim_for(const daemon::Config& config, const iiwa_sim::Config& arm);
+
 /// A master other than the scripted operator: one reading per cycle.
 class MasterSource {
  public:

@@ -102,9 +102,12 @@ struct ExperimentSetup {
   SweepConfig sweep;
 };
 
-/// Reads `path`; the daemon configuration it names is taken relative to `repo_root`. Throws
-/// config::Error naming file:line:key.
-ExperimentSetup load_setup(const std::string& path, const std::string& repo_root);
+/// Reads `path`; the daemon configuration it names is taken relative to `repo_root`, or
+/// `daemon_config` instead when given (relative to repo_root too; e.g. config/sim-ur5e.yaml: the
+/// experiments on another driving mechanism, issue 9; the rig gives the simulated arm the same
+/// one). Throws config::Error naming file:line:key.
+ExperimentSetup load_setup(const std::string& path, const std::string& repo_root,
+                           const std::string& daemon_config = "");
 
 /// The arm simulator configured with `s.arm` (the rig's MemoryPipe endpoint, commanding on).
 iiwa_sim::Config arm_sim_config(const ExperimentSetup& s);

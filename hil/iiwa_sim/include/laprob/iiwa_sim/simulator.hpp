@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "laprob/common/arms/description.hpp"
 #include "laprob/common/iiwa7.hpp"
 #include "laprob/fri/codec.hpp"
 #include "laprob/fri/link_statistics.hpp"
@@ -49,7 +50,14 @@ struct Config {
   fri::Endpoint client{fri::kLoopbackAddress, 30200};  ///< where monitoring messages go
   int send_period_ms = 1;          ///< 1..10
   int receive_multiplier = 1;      ///< the client answers every n-th message (>= 1)
-  iiwa7::Config arm;               ///< position and velocity limits (R800)
+  iiwa7::Config arm;               ///< position and velocity limits (R800), of the first joint_count joints
+  /// Joints of the arm (issue 9): 7 (the LBR), 6 (a 6-axis arm, with_arm): every JointValues
+  /// carries this many; the slots beyond stay 0.
+  int joint_count = iiwa7::kNumJoints;
+  /// Measured / commanded torques include the gravity model (gravity.hpp: the iiwa 7 R800's links).
+  /// False for another arm (with_arm): gravity is not modelled, measuredTorque carries the external
+  /// torque only and commandedTorque is 0.
+  bool gravity_modelled = true;
   ServoConfig servo;               ///< servo dynamics (servo.hpp)
   QualityConfig quality;           ///< quality thresholds
   GravityConfig gravity;           ///< link masses and payload
@@ -71,6 +79,14 @@ struct Config {
   std::int64_t timestamp_offset_ns = 0;    ///< added to now for monitorData.timestamp
 };
 
+/// The simulator for the arm a driving-mechanism description gives (config/arms/*.yaml, the
+/// daemon's `mechanism:` section, issue 9): its joint count, position limits and speed limits
+/// (each joint's servo is `base.servo`'s); the start pose base's when it has as many joints and
+/// lies within the limits, else the description's home, else the middle of each range; gravity
+/// modelled only when the DH table is the iiwa 7 R800's (gravity.hpp), else not (zero torques).
+/// A serial description (6 or 7 joints) only: std::invalid_argument otherwise.
+Config with_arm(Config base, const arms::Description& d);
+
 /// Why the arm stopped.
 enum class StopReason : std::uint8_t {
   kNone = 0,               ///< no stop
@@ -89,7 +105,7 @@ struct CommandRecord {
   std::uint32_t sequence = 0;            ///< client's sequenceCounter
   std::uint32_t reflected = 0;           ///< reflectedSequenceCounter
   fri::SessionState session = fri::SessionState::kIdle;  ///< session state at arrival
-  bool has_position = false;             ///< commandData.jointPosition with 7 values
+  bool has_position = false;             ///< commandData.jointPosition with joint_count values
   iiwa7::Joints q_rad = iiwa7::Joints::Zero();  ///< the position (if has_position)
 };
 

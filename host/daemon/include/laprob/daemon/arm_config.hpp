@@ -45,7 +45,8 @@ arms::Description load_arm_description(const std::string& path);
 /// The daemon file's `mechanism:` section (config.hpp, mechanism.hpp): a description, inline (the layout above)
 /// or `file: <path>` (relative to the directory of `source`, the daemon file), with, beside
 /// `file:`, an optional `kind:` that overrides the file's (e.g. serial_dls: the generic solver on
-/// the iiwa's own table). The daemon's arm link is FRI: the mechanism must have 7 joints.
+/// the iiwa's own table). The daemon's arm link is FRI: the mechanism must have 6 or 7 joints
+/// (a 6-axis arm's JointValues carry 6 values).
 arms::Description read_mechanism(config::Section s, const std::string& source);
 
 }  // namespace laprob::daemon

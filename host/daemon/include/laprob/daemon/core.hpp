@@ -54,7 +54,7 @@ struct Output {
   Fault fault = Fault::kNone;
   teleop::Output teleop;                 ///< the pipeline's output
   bool arm_commanded = false;            ///< a joint target went to the FRI client this cycle
-  iiwa7::Joints arm_q_cmd_rad = iiwa7::Joints::Zero();
+  iiwa7::Joints arm_q_cmd_rad = iiwa7::Joints::Zero();  ///< 7 slots; a 6-axis mechanism's 7th is 0
   protocol::Setpoint<double> wrist_cmd{};  ///< setpoint streamed this cycle
   double tip_error_m = 0.0;              ///< |commanded tip - FK(measured)| (valid while following)
   double tip_model_error_m = 0.0;        ///< |target - exact FK(commanded joints)|: the IK's own error

@@ -34,7 +34,7 @@ Eigen::Matrix<double, 6, 1> tip_wrench_from_joint_torques(const rcm::Config& cfg
                                                           double damping);
 
 /// The same through the driving mechanism (issue 9; the core's): its flange FK, tool mount and
-/// trocar registration; a 7-joint mechanism (the FRI arm's torques).
+/// trocar registration; 7 joint slots (the FRI arm's torques), a 6-axis arm's 7th column 0.
 Eigen::Matrix<double, 6, 7> arm_tip_jacobian(const arms::Mechanism& mechanism, const Eigen::Isometry3d& T_ee_tip,
                                              const iiwa7::Joints& q);
 Eigen::Matrix<double, 6, 1> tip_wrench_from_joint_torques(const arms::Mechanism& mechanism,

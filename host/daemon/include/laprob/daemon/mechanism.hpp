@@ -5,6 +5,7 @@
 /// asks it every flange/shaft <-> joints question (arms::Mechanism).
 #include "laprob/common/arms/any_mechanism.hpp"
 #include "laprob/daemon/config.hpp"
+#include "laprob/fri/client.hpp"
 
 namespace laprob::daemon {
 
@@ -14,7 +15,11 @@ arms::Mount mechanism_mount(const Config& c);
 
 /// The daemon's driving mechanism: c.mechanism's, else the iiwa 7 R800 closed form on c.rcm.arm
 /// (with rcm.arm_limit_margin_deg). Throws std::invalid_argument when the description is refused
-/// or does not have the FRI arm's 7 joints.
+/// or does not have 6 or 7 joints (what the FRI arm link carries).
 arms::AnyMechanism build_mechanism(const Config& c);
+
+/// The arm link's settings for mechanism `m`: c.arm.client with the command guard on m's joint
+/// count, position limits and speed limits (the slots beyond a 6-axis arm's joints held at 0).
+fri::ClientConfig arm_link_config(const Config& c, const arms::Mechanism& m);
 
 }  // namespace laprob::daemon

@@ -68,10 +68,12 @@ struct CycleResult {
   EventMask events = 0;                ///< events of this cycle
 };
 
-/// Joints of a JointValues with exactly 7 entries.
-std::optional<iiwa7::Joints> to_joints(const std::optional<JointValues>& values) noexcept;
-/// JointValues of 7 joints.
-JointValues to_joint_values(const iiwa7::Joints& q) noexcept;
+/// Joints of a JointValues with exactly `joint_count` entries (the arm's: 7 on the LBR, 6 on a
+/// 6-axis arm), the slots beyond it 0; nullopt for any other count.
+std::optional<iiwa7::Joints> to_joints(const std::optional<JointValues>& values,
+                                       int joint_count = iiwa7::kNumJoints) noexcept;
+/// JointValues of the first `joint_count` joints (clamped to 0..7).
+JointValues to_joint_values(const iiwa7::Joints& q, int joint_count = iiwa7::kNumJoints) noexcept;
 
 /// The FRI client. Not copyable or movable (the guard refers to the client's configuration).
 class Client {
@@ -123,6 +125,8 @@ class Client {
   int poll_fd() const noexcept { return transport_->poll_fd(); }
   /// Configuration.
   const ClientConfig& config() const noexcept { return config_; }
+  /// Joints of the arm (config().guard.joint_count): what every JointValues carries.
+  int joint_count() const noexcept { return config_.guard.joint_count; }
 
  private:
   void raise(LinkEvent e) noexcept;

@@ -26,8 +26,12 @@ namespace laprob::fri {
 
 /// Limits of the guard. Defaults: the iiwa 7 R800 (design.md sect. 3).
 struct GuardConfig {
-  /// Position limits q_min_rad / q_max_rad and velocity limits qd_max_rad_s (R800 by default).
+  /// Position limits q_min_rad / q_max_rad and velocity limits qd_max_rad_s (R800 by default; the
+  /// daemon puts its driving mechanism's there, issue 9), for the first joint_count joints.
   iiwa7::Config arm;
+  /// Joints the arm has (6 or 7; 1..7 accepted): the guard limits joints 1..joint_count; the slots
+  /// beyond stay 0 in every command it returns (the LBR: 7; a 6-axis arm on the same link: 6).
+  int joint_count = iiwa7::kNumJoints;
   /// Acceleration limits, rad/s^2. KUKA publishes none for the R800: 10 rad/s^2 on every joint is
   /// this project's proposal (configuration, not a datasheet figure).
   iiwa7::Joints qdd_max_rad_s2 = iiwa7::Joints::Constant(10.0);
