@@ -50,7 +50,10 @@ hand:                            # a trained hand on the master (experiments/tel
 experiment_a:
   duration_s: 71.9               # recorded at 1 kHz (the paper's 71.9 s)
   tip_mm: [0.0, 0.0, 135.0]      # the commanded tip in the trocar frame, held fixed
-  max_bend_deg: 75.0             # waypoints: bend in [0.3, 1] x this at any azimuth (wrist: 80 deg)
+  max_bend_deg: 70.0             # waypoints: bend in [0.3, 1] x this at any azimuth (wrist: 80 deg;
+                                 # at 75 the teleop bend guard, 77.1 deg on the virtual instrument's
+                                 # bend, stopped the tool in 1,042 cycles: the virtual shaft tilts as
+                                 # the tip turns about a fixed point; at 70 no guard acts on the exact IK)
   min_bend_fraction: 0.3
   min_roll_deg: -60.0            # waypoints: roll in [min, max] (A7 sits at -90 deg at zero roll in
   max_roll_deg: 90.0             # sim.yaml's installation; its limit is 170 deg after the margin)

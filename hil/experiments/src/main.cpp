@@ -73,14 +73,14 @@ std::string rotation_json(const ex::RotationResult& r, const std::string& csv) {
         ", \"samples\": {}, \"mean_mm\": {}, \"std_mm\": {}, \"cmd_mean_mm\": {}, \"cmd_std_mm\": {}, "
         "\"daemon_mean_mm\": {}, \"daemon_std_mm\": {}, \"error_rms_mm\": {:.4f}, \"error_max_mm\": {:.4f}, "
         "\"orientation_error_rms_deg\": {:.4f}, \"orientation_error_max_deg\": {:.4f}, \"ik_refused\": {}, "
-        "\"teleop_limited\": {}, \"arm_guard_limited\": {}, "
+        "\"teleop_limited\": {}, \"teleop_limited_by\": {}, \"arm_guard_limited\": {}, "
         "\"setup_s\": {:.3f}, \"lags\": {}, \"coverage\": {{\"max_bend_deg\": {:.2f}, \"min_roll_deg\": {:.2f}, "
         "\"max_roll_deg\": {:.2f}, \"mean_rate_deg_s\": {:.2f}, \"peak_rate_deg_s\": {:.2f}, \"submovements\": {}}}, "
         "\"csv\": {}",
         r.exec_m.count(), vec_mm(r.exec_m.mean()), vec_mm(r.exec_m.stddev()), vec_mm(r.cmd_m.mean()),
         vec_mm(r.cmd_m.stddev()), vec_mm(r.daemon_m.mean()), vec_mm(r.daemon_m.stddev()), r.error_m.rms() * kMm,
         r.error_m.max() * kMm, r.orientation_error_rad.rms() * kDeg, r.orientation_error_rad.max() * kDeg, r.ik_refused,
-        r.teleop_limited, r.arm_guard_limited,
+        r.teleop_limited, quote(r.teleop_limited_by), r.arm_guard_limited,
         r.setup_s, lags_json(r.lags), r.coverage.max_bend_rad * kDeg, r.coverage.min_roll_rad * kDeg,
         r.coverage.max_roll_rad * kDeg, r.coverage.mean_rate_rad_s * kDeg, r.coverage.peak_rate_rad_s * kDeg,
         r.coverage.submovements, quote(csv));
@@ -108,11 +108,11 @@ std::string zigzag_json(const ex::ZigzagResult& r, const std::string& csv) {
         ", \"samples\": {}, \"rms_mm\": {:.4f}, \"max_mm\": {:.4f}, \"axis_rms_mm\": {}, \"axis_mean_mm\": {}, "
         "\"path_deviation_rms_mm\": {:.4f}, \"path_deviation_max_mm\": {:.4f}, \"tip_lag\": {}, \"lags\": {}, "
         "\"path_length_mm\": {:.2f}, \"hits\": {}, \"visits\": [{}], \"ik_refused\": {}, \"teleop_limited\": {}, "
-        "\"arm_guard_limited\": {}, \"csv\": {}",
+        "\"teleop_limited_by\": {}, \"arm_guard_limited\": {}, \"csv\": {}",
         r.error_norm_m.count(), r.error_norm_m.rms() * kMm, r.error_norm_m.max() * kMm, vec_mm(r.error_m.rms()),
         vec_mm(r.error_m.mean()), r.path_deviation_m.rms() * kMm, r.path_deviation_m.max() * kMm, lag_json(r.tip_lag),
         lags_json(r.lags), r.path_length_m * kMm, hits, v.str(), r.ik_refused, r.teleop_limited,
-        r.arm_guard_limited, quote(csv));
+        quote(r.teleop_limited_by), r.arm_guard_limited, quote(csv));
   }
   o << "}";
   return o.str();

@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <memory>
 
+#include <fmt/format.h>
+
 #include "laprob/common/exact_instrument.hpp"
 
 namespace laprob::experiments {
@@ -65,6 +67,7 @@ LagReport identify_lags(const std::vector<Sample>& samples, double period_s, int
 
 void LimitCounter::start(const LockstepRig& rig) {
   teleop_ = 0;
+  by_reason_.fill(0);
   limited0_ = rig.core().fri_client().guard_counters().limited;
   refused0_ = rig.core().fri_client().guard_counters().refused;
 }
@@ -72,7 +75,19 @@ void LimitCounter::start(const LockstepRig& rig) {
 void LimitCounter::add(const LockstepRig& rig) {
   const std::uint32_t mask = ~((1u << static_cast<unsigned>(teleop::Reason::kRateLimitPosition)) - 1u) &
                              ~(1u << static_cast<unsigned>(teleop::Reason::kGripperLimit));
-  if ((rig.out().teleop.reasons.bits & mask) != 0) ++teleop_;
+  const std::uint32_t acted = rig.out().teleop.reasons.bits & mask;
+  if (acted != 0) ++teleop_;
+  for (std::size_t k = 0; k < by_reason_.size(); ++k) by_reason_[k] += (acted >> k) & 1u;
+}
+
+std::string LimitCounter::teleop_limited_by() const {
+  std::string out;
+  for (std::size_t k = 0; k < by_reason_.size(); ++k) {
+    if (by_reason_[k] == 0) continue;
+    if (!out.empty()) out += ' ';
+    out += fmt::format("{}={}", teleop::to_string(static_cast<teleop::Reason>(k)), by_reason_[k]);
+  }
+  return out;
 }
 
 std::uint64_t LimitCounter::arm_limited(const LockstepRig& rig) const {

@@ -149,6 +149,7 @@ RotationResult run_rotation(const ExperimentSetup& setup, const Variant& variant
   }
   r.ik_refused = rig.core().stats().ik_refused;
   r.teleop_limited = limits.teleop_limited();
+  r.teleop_limited_by = limits.teleop_limited_by();
   r.arm_guard_limited = limits.arm_limited(rig);
   r.arm_guard_refused = limits.arm_refused(rig);
   if (r.arm_guard_refused > 0) {

@@ -122,6 +122,7 @@ ZigzagResult run_zigzag(const ExperimentSetup& setup, const Variant& variant, bo
     return r;
   }
   r.teleop_limited = limits.teleop_limited();
+  r.teleop_limited_by = limits.teleop_limited_by();
   r.arm_guard_limited = limits.arm_limited(rig);
   r.arm_guard_refused = limits.arm_refused(rig);
   if (r.arm_guard_refused > 0) {

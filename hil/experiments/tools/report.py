@@ -322,7 +322,8 @@ def write_report(out_dir, s, config_text, command):
                  f"The operator's motion: {on['coverage']['submovements']} movements, mean {on['coverage']['mean_rate_deg_s']:.0f} deg/s, "
                  f"peak {on['coverage']['peak_rate_deg_s']:.0f} deg/s, bend up to {on['coverage']['max_bend_deg']:.0f} deg, "
                  f"roll {on['coverage']['min_roll_deg']:.0f}..{on['coverage']['max_roll_deg']:.0f} deg; the teleop "
-                 f"pipeline's rate limits and guards acted in {on['teleop_limited']} of {on['samples']} cycles, the arm's "
+                 f"pipeline's rate limits and guards acted in {on['teleop_limited']} of {on['samples']} cycles"
+                 f"{' (' + on['teleop_limited_by'] + ')' if on.get('teleop_limited_by') else ''}, the arm's "
                  f"command guard clamped {on['arm_guard_limited']}.")
         L.append("")
         L.append(f"The price of the compensation is in the last column: the orientation now follows the operator "

@@ -2,6 +2,8 @@
 /// @file One 1 kHz sample of an experiment: commanded and executed tip, and the commands and
 /// measurements of both subsystems (for the lag identification), plus CSV output.
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -49,11 +51,14 @@ class LimitCounter {
   /// After each recorded cycle.
   void add(const LockstepRig& rig);
   std::uint64_t teleop_limited() const { return teleop_; }
+  /// "reason=cycles" for each counted teleop reason that acted (teleop::to_string names), space-separated.
+  std::string teleop_limited_by() const;
   std::uint64_t arm_limited(const LockstepRig& rig) const;
   std::uint64_t arm_refused(const LockstepRig& rig) const;
 
  private:
   std::uint64_t teleop_ = 0;
+  std::array<std::uint64_t, teleop::kReasonCount> by_reason_{};  // cycles each counted reason acted in
   std::uint64_t limited0_ = 0;
   std::uint64_t refused0_ = 0;
 };

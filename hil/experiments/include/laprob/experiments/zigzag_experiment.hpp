@@ -78,6 +78,7 @@ struct ZigzagResult {
   double path_length_m = 0.0;    ///< commanded
   std::uint64_t ik_refused = 0;
   std::uint64_t teleop_limited = 0;   ///< recorded cycles in which a teleop rate limit or guard acted
+  std::string teleop_limited_by;      ///< the same per reason, "reason=cycles ..." (LimitCounter)
   std::uint64_t arm_guard_limited = 0;  ///< recorded cycles the FRI command guard clamped
   std::uint64_t arm_guard_refused = 0;  ///< ... and refused (the arm held: the run fails)
 };
