@@ -31,12 +31,21 @@ if(LAPROB_BUILD_TESTS)
     $<TARGET_FILE:laprob_can_dump> $<TARGET_FILE:laprob_can_send> ${PROJECT_SOURCE_DIR}/protocol/laprob.dbc)
   foreach(scenario normal command-loss inject bus-off restart)
     string(REPLACE "-" "_" name ${scenario})
-    # In the guest the scenario runs in slow motion (15 x or more, wrist_scenario.sh), 50-150 s, and
+    # In the guest the scenario runs in slow motion (20 x or more, wrist_scenario.sh; a 2 s trajectory
+    # there, 3 s on the host), 50-150 s, and
     # a run that the machine stalls past the watchdog is repeated (three runs at most): allow for it. linux.uml at a raised CPU weight
     # (uml-priority, through run-in-uml's LAPROB_UML_LINUX) halves that cost on a busy host.
+    # The long tier (label long; scripts/test --long): on vcan, the scenarios whose subject is the
+    # node and the client rather than the kernel's SocketCAN (normal motion, command loss, restart):
+    # their userspace-bus twins run in every test run, and inject and bus-off (the kernel's own
+    # frame and error handling) stay in it on vcan too. Keeps scripts/test (CI) under 30 minutes.
+    set(tier)
+    if(scenario STREQUAL "normal" OR scenario STREQUAL "command-loss" OR scenario STREQUAL "restart")
+      set(tier LABELS long)
+    endif()
     laprob_add_uml_test(hil_vcan_wrist_${name}
       COMMAND ${LAPROB_WRIST_SCENARIOS}/wrist_scenario.sh ${scenario} socketcan:vcan0 ${wrist_tools}
-      TIMEOUT 600)
+      TIMEOUT 600 ${tier})
     set_tests_properties(hil_vcan_wrist_${name} PROPERTIES
       RESOURCE_LOCK "uml;wrist_realtime"
       ENVIRONMENT "LAPROB_UML_LINUX=${CMAKE_CURRENT_SOURCE_DIR}/uml-priority")

@@ -119,6 +119,15 @@ if [ -n "${LAPROB_HIL_GUEST:-}" ]; then
 fi
 timing=(--time-scale "$scale")
 
+# The trajectory: 3 s on the host (1.5 turns of the 0.5 Hz bend circle). In the guest, where every
+# protocol second costs 20-30 s of wall time, one full turn (2 s: every bend direction, thrust
+# through two full periods, the 0.5 s fade in and out): the same checks (tracking bound, samples and
+# echoed setpoints per second of trajectory, bus load, decode) over one period instead of 1.5. The
+# command loss comes 1.0 s in (the fade-in done, the wrist moving at full amplitude), the restart at
+# the trajectory's midway as on the host (1.0 s in).
+traj_s=3 loss_at_s=1.5
+[ -z "${LAPROB_HIL_GUEST:-}" ] || { traj_s=2; loss_at_s=1.0; }
+
 inject() {  # one frame, with the bus's own tool
   if [ "$kind" = socketcan ]; then
     cansend "$bus" "$1"
@@ -164,11 +173,11 @@ attempt() {
   local client_args=(--can "$spec" "${rt[@]}" "${timing[@]}" --marker-dir "$markers" --record "$out/client.csv"
                      --summary-file "$out/summary.txt")
   case $scenario in
-    normal) client_args+=(--duration-s 3) ;;
-    command-loss) client_args+=(--duration-s 3 --stop-sending-at-s 1.5) ;;
+    normal) client_args+=(--duration-s "$traj_s") ;;
+    command-loss) client_args+=(--duration-s "$traj_s" --stop-sending-at-s "$loss_at_s") ;;
     inject) client_args+=(--duration-s 0 --hold-s 10 --hold-until-file "$out/inject.done" --expect-rejects 3) ;;
     bus-off) client_args+=(--duration-s 0 --expect-bus-loss) ;;
-    restart) client_args+=(--duration-s 3 --expect-restart) ;;
+    restart) client_args+=(--duration-s "$traj_s" --expect-restart) ;;
     *) echo "unknown scenario $scenario"; exit 2 ;;
   esac
   "$client_bin" "${client_args[@]}" > "$out/client.log" 2>&1 &
