@@ -36,7 +36,9 @@ bool read_can_log(const std::string& path, CanLog& out, std::string& error) {
   }
   // Bus order is time order. A vcan delivers to every socket in bus order already; a local: bus
   // reader takes its peers' connections in turn, so frames of different senders may be printed out
-  // of order (their kernel receive timestamps are right).
+  // of order (their kernel timestamps are right, but for the frames a new peer sent before the
+  // reader accepted its connection: those are stamped when read; per-sender checks such as the E2E
+  // counters use the line order, LogFrame::line).
   std::stable_sort(out.frames.begin(), out.frames.end(),
                    [](const LogFrame& a, const LogFrame& b) { return a.t_ns < b.t_ns; });
   return true;

@@ -146,19 +146,11 @@ int decode(const Options& o, const hil::CanLog& log) {
   std::int64_t window_start = 0;
   std::int64_t window_end = 0;
   const std::uint32_t setpoint_id = p::make_can_id(p::MsgId::kSetpoint, static_cast<std::uint8_t>(o.node));
-  for (const Decoded& d : all) {
-    if (d.log->frame.is_fd() || d.log->frame.is_error()) {
-      error(d, "not a classic data frame");
-      continue;
-    }
-    if (d.check.status != p::RxStatus::kOk) {
-      error(d, fmt::format("check_frame: {}", wl::to_string(d.check.status)));
-      continue;
-    }
-    if (d.check.node_id != o.node) {
-      error(d, fmt::format("frame of node {}, not {}", d.check.node_id, o.node));
-      continue;
-    }
+  // Every check but the E2E counters, for one frame: what is wrong with it, or nothing.
+  auto frame_error = [&](const Decoded& d) -> std::string {
+    if (d.log->frame.is_fd() || d.log->frame.is_error()) return "not a classic data frame";
+    if (d.check.status != p::RxStatus::kOk) return fmt::format("check_frame: {}", wl::to_string(d.check.status));
+    if (d.check.node_id != o.node) return fmt::format("frame of node {}, not {}", d.check.node_id, o.node);
     // unpack() into the message's struct must work for every frame the check passed.
     bool unpacked = false;
     switch (d.msg) {
@@ -174,19 +166,35 @@ int decode(const Options& o, const hil::CanLog& log) {
       case p::MsgId::kParamResponse: { p::ParamResponse m; unpacked = p::unpack(d.frame, m); break; }
       case p::MsgId::kVersion: { p::Version m; unpacked = p::unpack(d.frame, m); break; }
     }
-    if (!unpacked) {
-      error(d, "unpack failed");
-      continue;
-    }
+    if (!unpacked) return "unpack failed";
     if (!dbc.empty() && o.node == 1) {
       const auto it = dbc.find(d.frame.id);
       const std::string sender = d.sender == p::Role::kHost ? "Host" : "Wrist1";
       if (it == dbc.end() || it->second.dlc != d.frame.dlc || it->second.sender != sender) {
-        error(d, "not in the DBC with this DLC and sender");
-        continue;
+        return "not in the DBC with this DLC and sender";
       }
     }
-    const p::RxResult r = (d.sender == p::Role::kNode ? host_rx : node_rx).receive(d.frame);
+    return {};
+  };
+  // The E2E counters run per sender in the order its frames arrived (the log's line order): a bus
+  // delivers each sender's frames in order, and the timestamps order frames across senders but not
+  // always within one (a local: bus reader stamps the frames a new peer sent before the reader
+  // accepted its connection when it reads them, after the stamps of the frames that follow).
+  std::vector<std::size_t> arrival;
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (frame_error(all[i]).empty()) arrival.push_back(i);
+  }
+  std::stable_sort(arrival.begin(), arrival.end(),
+                   [&](std::size_t a, std::size_t b) { return all[a].log->line < all[b].log->line; });
+  std::vector<p::RxResult> e2e(all.size());
+  for (const std::size_t i : arrival) e2e[i] = (all[i].sender == p::Role::kNode ? host_rx : node_rx).receive(all[i].frame);
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const Decoded& d = all[i];
+    if (const std::string what = frame_error(d); !what.empty()) {
+      error(d, what);
+      continue;
+    }
+    const p::RxResult& r = e2e[i];
     if (!r.accepted()) {
       ++sequence_errors;
       error(d, fmt::format("E2E counter: {}", wl::to_string(r.status)));
