@@ -265,8 +265,14 @@ def cmd_inject(a):
         return c
 
     rows = [counters(r) for r in run.link]
-    base = rows[0]
-    changed = [i for i in range(1, len(rows)) if rows[i] != rows[i - 1]]
+    # From the injection on: counts before it (e.g. E2E gaps while a slow start-up left the node's
+    # frames queued) are none of its doing. The base is the last row before the action.
+    first = 0
+    if a.action is not None:
+        before = [i for i in range(len(rows)) if run.wall(run.link[i]["utime"]) < a.action]
+        first = before[-1] if before else 0
+    base = rows[first]
+    changed = [i for i in range(first + 1, len(rows)) if rows[i] != rows[i - 1]]
     if not changed:
         fail("the link statistics never changed: the injected frames were not seen")
     t_first = run.wall(run.link[changed[0]]["utime"])
@@ -426,6 +432,7 @@ def main():
     i = sub.add_parser("inject")
     i.add_argument("out")
     i.add_argument("--expect", required=True)
+    i.add_argument("--action", type=float, help="the injection's start (wall time, s since the epoch)")
     i.add_argument("--tip-max-mm", type=float, default=1.5)
     sa = sub.add_parser("sim-abort")
     sa.add_argument("out")

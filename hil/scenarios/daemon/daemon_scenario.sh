@@ -415,7 +415,7 @@ case $scenario in
     [ "$lcm_rc" = 0 ] || fail "the LCM log does not convert cleanly"
     expect=$(sed -n 's/^EXPECT //p' "$work/inject.frames")
     check "$check_bin" decode "$work/bus.log" --node 1 --dbc "$dbc" --informational "${timing[@]}"
-    check python3 "$here/check_run.py" inject "$run" --expect "$expect" || fail "daemon check"
+    check python3 "$here/check_run.py" inject "$run" --expect "$expect" --action "$action_t" || fail "daemon check"
     ;;
   bus-off)
     [ "$lcm_rc" = 0 ] || fail "the LCM log does not convert cleanly after the bus loss"
