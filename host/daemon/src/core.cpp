@@ -632,8 +632,10 @@ void Core::report(const Input& in, Output& out) {
     rs.wrist_motor_current_A[i] = ns.motor_current.valid ? ns.motor_current.value.i_A[static_cast<std::size_t>(i)] : 0.0;
   }
   out.measured_valid = have_q_meas_;
+  // The shaft pose of the measured joints, once: for the telemetry and the wrench below.
+  const Eigen::Isometry3d T_ee =
+      have_q_meas_ ? mechanism_.shaft_pose(to_mechanism(mechanism_, q_meas_)) : Eigen::Isometry3d::Identity();
   if (have_q_meas_) {
-    const Eigen::Isometry3d T_ee = mechanism_.shaft_pose(to_mechanism(mechanism_, q_meas_));
     const vlri::Joints vm = shaft_from_ee(T_ee, ec.shaft_length_m);
     double am_alpha = 0.0, am_beta = 0.0;
     exact::vlri_from_task(ec, x_meas_, am_alpha, am_beta);
@@ -674,8 +676,7 @@ void Core::report(const Input& in, Output& out) {
       // The wrist's estimate is local to the tip (no trocar friction, no arm model error): it
       // replaces the arm's force; the torque stays the arm's.
       const Eigen::Vector3d f_b(ns.tip_force.value.fx_N, ns.tip_force.value.fy_N, ns.tip_force.value.fz_N);
-      const Eigen::Matrix3d R_trocar_b = mechanism_.shaft_pose(to_mechanism(mechanism_, q_meas_)).linear() *
-                                         exact::base_in_frame4(ec).linear();
+      const Eigen::Matrix3d R_trocar_b = T_ee.linear() * exact::base_in_frame4(ec).linear();
       wrench.head<3>() = R_trocar_b * f_b;
     }
     for (int i = 0; i < 6; ++i) w.tip_wrench_N_Nm[i] = wrench[i];
